@@ -1,0 +1,68 @@
+"""passive-avoid: passive obstacle-aware control to follow desired velocities.
+
+Implements Huber, Trinca, Slotine, Billard, *Passive Obstacle-Aware Control to Follow
+Desired Velocities*, RA-L 2024, for batches of agents in any dimension N >= 2. The package
+layout follows the paper's block diagram: ``obstacles`` -> ``avoidance`` (desired velocity)
+-> ``control`` (damping controllers) -> ``plants``; ``analysis`` holds the paper's
+guarantees as functions and ``simulation`` closes the loop.
+"""
+
+from importlib.metadata import PackageNotFoundError, version
+
+from . import analysis, avoidance, control, exceptions, obstacles, plants
+from .analysis import check_discrete_stability, recommended_gains
+from .avoidance import (
+    ConstantVelocity,
+    LinearAttractor,
+    ModulationAvoider,
+    RotatedLinear,
+    VelocityField,
+)
+from .control import (
+    DampingDiagnostics,
+    ObstacleAwareController,
+    VelocityPreservingController,
+    orthonormal_basis,
+)
+from .exceptions import UnstableGainsError
+from .obstacles import Cuboid, Ellipsoid, Obstacle, ObstacleGeometry, ObstacleSet, StarShape
+from .plants import PlantState, PointMass
+from .simulation import Impulse, Trajectory, simulate
+
+try:
+    __version__ = version("passive-avoid")
+except PackageNotFoundError:  # pragma: no cover - running from a source tree
+    __version__ = "0.0.0+unknown"
+
+__all__ = [
+    "ConstantVelocity",
+    "Cuboid",
+    "DampingDiagnostics",
+    "Ellipsoid",
+    "Impulse",
+    "LinearAttractor",
+    "ModulationAvoider",
+    "Obstacle",
+    "ObstacleAwareController",
+    "ObstacleGeometry",
+    "ObstacleSet",
+    "PlantState",
+    "PointMass",
+    "RotatedLinear",
+    "StarShape",
+    "Trajectory",
+    "UnstableGainsError",
+    "VelocityField",
+    "VelocityPreservingController",
+    "__version__",
+    "analysis",
+    "avoidance",
+    "check_discrete_stability",
+    "control",
+    "exceptions",
+    "obstacles",
+    "orthonormal_basis",
+    "plants",
+    "recommended_gains",
+    "simulate",
+]

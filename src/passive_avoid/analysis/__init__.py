@@ -1,0 +1,38 @@
+"""Analysis: energy and passivity, discrete-time bound, collision bound (paper sec. III-V)."""
+
+from .collision import collision_free_impact_speed, stopping_distance
+from .discrete import (
+    DiscreteStability,
+    RecommendedGains,
+    check_discrete_stability,
+    discrete_stability,
+    discrete_stability_bound,
+    recommended_gains,
+    smallest_mass,
+    velocity_error_eigenvalues,
+)
+from .energy import (
+    NonPassiveRegion,
+    energy_rate,
+    kinetic_energy,
+    non_passive_region,
+    passivity_margin,
+)
+
+__all__ = [
+    "DiscreteStability",
+    "NonPassiveRegion",
+    "RecommendedGains",
+    "check_discrete_stability",
+    "collision_free_impact_speed",
+    "discrete_stability",
+    "discrete_stability_bound",
+    "energy_rate",
+    "kinetic_energy",
+    "non_passive_region",
+    "passivity_margin",
+    "recommended_gains",
+    "smallest_mass",
+    "stopping_distance",
+    "velocity_error_eigenvalues",
+]

@@ -1,0 +1,158 @@
+"""The obstacle abstraction (paper section "Obstacle Definition", eq:levelFunc).
+
+An obstacle is star-shaped around its reference point ``x_r``: every ray from ``x_r``
+crosses its (margin-inflated) surface once. Its distance function ``Gamma(x)`` is 0 at
+``x_r``, 1 on the surface and grows with distance outside (eq:distance_function):
+
+* outside: ``Gamma = 1 + (|x - x_r| - rho(u)) / R0``, ``u = (x - x_r) / |x - x_r|``,
+  where ``rho(u)`` is the distance from ``x_r`` to the surface along ``u`` (the paper's
+  ``|x - x_b|`` with ``x_b`` the boundary point on the ray);
+* inside: ``Gamma = |x - x_r| / rho(u)`` (continuous; our reading for interior points).
+
+Boxes use the exact Euclidean distance outside instead (see :class:`Cuboid`).
+
+Units: positions [m], velocities [m/s], angular velocities [rad/s], ``R0`` [m].
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from typing import Any, ClassVar
+
+import numpy as np
+
+from .._validation import as_scalar, as_vector
+from ..exceptions import InvalidParameterError, ShapeError
+from .rotation import integrate_rotation, rotation_matrix
+
+
+class Obstacle(ABC):
+    """Base class of star-shaped obstacles.
+
+    Args:
+        center: Position of the obstacle's frame origin, shape ``(N,)`` [m].
+        rotation: Orientation (see :func:`passive_avoid.obstacles.rotation.rotation_matrix`).
+        margin: Safety margin added around the shape [m].
+        reference_point: Reference point ``x_r`` in the obstacle's local frame (default:
+            the center). Must lie strictly inside the inflated shape.
+        distance_scaling: ``R0 > 0`` of eq:distance_function [m] (paper: 1).
+        linear_velocity: Velocity of the obstacle, shape ``(N,)`` [m/s].
+        angular_velocity: Angular velocity [rad/s]: a number in 2-D, a 3-vector in 3-D
+            (world frame), about ``center``.
+    """
+
+    #: Shape code used by the geometry kernel (``passive_avoid.obstacles._kernel``).
+    kind: ClassVar[int]
+
+    def __init__(
+        self,
+        center: Any,
+        *,
+        rotation: Any = None,
+        margin: float = 0.0,
+        reference_point: Any = None,
+        distance_scaling: float = 1.0,
+        linear_velocity: Any = None,
+        angular_velocity: Any = None,
+    ) -> None:
+        self._center = as_vector(center, "center")
+        dimension = self._center.shape[0]
+        if dimension < 2:
+            raise ShapeError(f"center: obstacles need N >= 2 dimensions, got N = {dimension}")
+        self._rotation = rotation_matrix(rotation, dimension)
+        self._margin = as_scalar(margin, "margin")
+        self._distance_scaling = as_scalar(distance_scaling, "distance_scaling", positive=True)
+        self._reference = (
+            np.zeros(dimension)
+            if reference_point is None
+            else as_vector(reference_point, "reference_point", dimension)
+        )
+        self._linear_velocity = (
+            np.zeros(dimension)
+            if linear_velocity is None
+            else as_vector(linear_velocity, "linear_velocity", dimension)
+        )
+        self._angular_velocity = self._parse_angular_velocity(angular_velocity, dimension)
+
+    @staticmethod
+    def _parse_angular_velocity(value: Any, dimension: int) -> np.ndarray:
+        if dimension not in (2, 3):
+            if value is not None and np.any(np.asarray(value) != 0):
+                raise InvalidParameterError("angular_velocity: only supported in 2-D and 3-D")
+            return np.zeros(0)
+        size = 1 if dimension == 2 else 3
+        if value is None:
+            return np.zeros(size)
+        return as_vector(np.atleast_1d(value), "angular_velocity", size)
+
+    @abstractmethod
+    def _shape_parameters(self) -> np.ndarray:
+        """The shape's parameters as packed for the geometry kernel, shape ``(N + 2,)``.
+
+        Margins are already applied; lengths in metres.
+        """
+
+    # -- read-only properties (poses change only through ObstacleSet.step / set_pose) --
+    @property
+    def dimension(self) -> int:
+        """Dimension N of the space."""
+        return self._center.shape[0]
+
+    @property
+    def center(self) -> np.ndarray:
+        """Origin of the local frame in world coordinates [m] (a copy)."""
+        return self._center.copy()
+
+    @property
+    def rotation(self) -> np.ndarray:
+        """Rotation matrix; its columns are the local axes in world coordinates (a copy)."""
+        return self._rotation.copy()
+
+    @property
+    def margin(self) -> float:
+        """Safety margin around the shape [m]."""
+        return self._margin
+
+    @property
+    def distance_scaling(self) -> float:
+        """``R0`` of eq:distance_function [m]."""
+        return self._distance_scaling
+
+    @property
+    def reference_point(self) -> np.ndarray:
+        """Reference point ``x_r`` in world coordinates [m]."""
+        return self._center + self._rotation @ self._reference
+
+    @property
+    def local_reference_point(self) -> np.ndarray:
+        """Reference point in the obstacle's local frame [m] (a copy)."""
+        return self._reference.copy()
+
+    @property
+    def linear_velocity(self) -> np.ndarray:
+        """Linear velocity [m/s] (a copy)."""
+        return self._linear_velocity.copy()
+
+    @property
+    def angular_velocity(self) -> np.ndarray:
+        """Angular velocity [rad/s]: shape (1,) in 2-D, (3,) in 3-D, (0,) otherwise."""
+        return self._angular_velocity.copy()
+
+    @property
+    def is_moving(self) -> bool:
+        """Whether the obstacle has a non-zero linear or angular velocity."""
+        return bool(np.any(self._linear_velocity) or np.any(self._angular_velocity))
+
+    def _set_pose(self, center: np.ndarray, rotation: np.ndarray) -> None:
+        self._center = center
+        self._rotation = rotation
+
+    def _advanced_pose(self, dt: float) -> tuple[np.ndarray, np.ndarray]:
+        center = self._center + dt * self._linear_velocity
+        rotation = self._rotation
+        if np.any(self._angular_velocity):
+            rotation = integrate_rotation(rotation, self._angular_velocity, dt)
+        return center, rotation
+
+    def __repr__(self) -> str:
+        return f"{type(self).__name__}(center={self._center.tolist()}, margin={self._margin})"

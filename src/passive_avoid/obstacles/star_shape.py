@@ -1,0 +1,95 @@
+"""Two-dimensional star (flower) obstacles."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from .._jit import jit
+from .._validation import as_scalar
+from ..exceptions import InvalidGeometryError, ShapeError
+from .obstacle import Obstacle
+
+STAR = 2
+
+
+@jit
+def star_boundary(u, parameters, g):
+    """``rho(theta) = radius + amplitude cos(lobes theta) + margin`` and its gradient.
+
+    ``parameters = (radius + margin, amplitude, lobes)``. The implicit surface
+    ``|p| - rho(theta(p)) = 0`` has gradient ``u - (rho'(theta) / rho) e_theta``.
+    """
+    theta = np.arctan2(u[1], u[0])
+    amplitude = parameters[1]
+    lobes = parameters[2]
+    rho = parameters[0] + amplitude * np.cos(lobes * theta)
+    slope = -amplitude * lobes * np.sin(lobes * theta) / rho
+    g[0] = u[0] + slope * u[1]
+    g[1] = u[1] - slope * u[0]
+    return rho
+
+
+class StarShape(Obstacle):
+    """2-D flower ``rho(theta) = radius + amplitude cos(n_lobes theta) + margin``.
+
+    ``theta`` is measured in the local frame. The reference point is the center (the
+    shape is star-shaped around it because ``|amplitude| < radius`` is required).
+    ``distance`` is the radial distance ``|x - c| - rho(theta)``.
+
+    Args:
+        center: Center [m], shape ``(2,)``.
+        radius: Mean radius [m].
+        amplitude: Lobe amplitude [m], ``|amplitude| < radius``.
+        n_lobes: Number of lobes (positive integer).
+        **kwargs: ``rotation`` (angle), ``margin``, ``distance_scaling``, velocities.
+    """
+
+    kind = STAR
+
+    def __init__(
+        self,
+        center: Any,
+        radius: float,
+        amplitude: float,
+        n_lobes: int,
+        **kwargs: Any,
+    ) -> None:
+        if kwargs.get("reference_point") is not None:
+            raise InvalidGeometryError(
+                "reference_point: StarShape supports only its center as reference point"
+            )
+        super().__init__(center, **kwargs)
+        if self.dimension != 2:
+            raise ShapeError(f"center: StarShape is 2-D, got N = {self.dimension}")
+        self._radius = as_scalar(radius, "radius", positive=True)
+        self._amplitude = as_scalar(amplitude, "amplitude")
+        if int(n_lobes) != n_lobes or n_lobes < 1:
+            raise InvalidGeometryError(f"n_lobes: must be a positive integer, got {n_lobes}")
+        self._lobes = int(n_lobes)
+        if not abs(self._amplitude) < self._radius:
+            raise InvalidGeometryError(
+                f"amplitude: |{self._amplitude}| must be < radius {self._radius} to stay "
+                "star-shaped"
+            )
+        if self._radius - abs(self._amplitude) + self.margin <= 0:
+            raise InvalidGeometryError(f"margin: {self.margin} makes the star shape empty")
+
+    @property
+    def radius(self) -> float:
+        """Mean radius without margin [m]."""
+        return self._radius
+
+    @property
+    def amplitude(self) -> float:
+        """Lobe amplitude [m]."""
+        return self._amplitude
+
+    @property
+    def n_lobes(self) -> int:
+        """Number of lobes."""
+        return self._lobes
+
+    def _shape_parameters(self) -> np.ndarray:
+        return np.array([self._radius + self.margin, self._amplitude, float(self._lobes), 0.0])

@@ -1,0 +1,243 @@
+"""Closed-loop simulation of many point-mass agents at once (paper sec. V).
+
+Per step ``t`` (the authors' loop): ``f = ds(x)``, ``F = ctrl.force(x, xdot_measured, f)``,
+then the disturbances (impulse forces, velocity noise and position noise, all persistent:
+they change the true state), then the plant update. Every agent of the batch is simulated
+in the same array operations; noise levels may differ per agent.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from typing import Any, NamedTuple
+
+import numpy as np
+
+from ._validation import as_float_array, as_points, check_finite
+from .analysis.discrete import check_discrete_stability
+from .avoidance import ModulationAvoider, as_velocity_field
+from .control import DampingController, ObstacleAwareController
+from .exceptions import InvalidParameterError, ShapeError
+from .obstacles import ObstacleSet
+from .plants import PointMass
+
+
+class Impulse(NamedTuple):
+    """An external force acting during one time step (an impact, eq:impact_velocity).
+
+    Attributes:
+        step: Index of the time step during which the force acts.
+        force: Force [N], shape ``(N,)`` (all agents) or ``(B, N)`` (per agent).
+    """
+
+    step: int
+    force: Any
+
+
+class Trajectory(NamedTuple):
+    """Result of :func:`simulate` for ``B`` agents over ``T`` steps.
+
+    Attributes:
+        time: ``(T + 1,)`` [s].
+        position: ``(T + 1, B, N)`` [m] (``None`` with ``store_states=False``).
+        velocity: ``(T + 1, B, N)`` true velocities [m/s] (or ``None``).
+        desired_velocity: ``(T, B, N)`` ``f(x_t)`` [m/s] (or ``None``).
+        force: ``(T, B, N)`` control forces [N] (or ``None``).
+        force_norm: ``(T, B)`` norms of the control forces [N].
+        gamma: ``(T + 1, B)`` ``min_o Gamma_o`` (``inf`` without obstacles).
+        distance: ``(T + 1, B)`` signed distance to the closest inflated surface [m].
+        final_position: ``(B, N)`` [m].
+        final_velocity: ``(B, N)`` [m/s].
+        seed: The seed of the noise generator.
+    """
+
+    time: np.ndarray
+    position: np.ndarray | None
+    velocity: np.ndarray | None
+    desired_velocity: np.ndarray | None
+    force: np.ndarray | None
+    force_norm: np.ndarray
+    gamma: np.ndarray
+    distance: np.ndarray
+    final_position: np.ndarray
+    final_velocity: np.ndarray
+    seed: int | None
+
+
+def _noise_levels(value: Any, batch: int, name: str) -> np.ndarray | None:
+    levels = as_float_array(value, name)
+    check_finite(levels, name)
+    if levels.ndim == 0:
+        levels = np.full(batch, float(levels))
+    if levels.shape != (batch,):
+        raise ShapeError(f"{name}: expected a scalar or shape ({batch},), got {levels.shape}")
+    if np.any(levels < 0):
+        raise InvalidParameterError(f"{name}: standard deviations must be >= 0")
+    return levels[:, None] if np.any(levels > 0) else None
+
+
+def _impulse_table(impulses: Sequence[Impulse], steps: int, batch: int, dim: int):
+    table: dict[int, np.ndarray] = {}
+    for index, impulse in enumerate(impulses):
+        step = int(impulse.step)
+        if not 0 <= step < steps:
+            raise InvalidParameterError(
+                f"impulses[{index}].step: {step} is outside the simulated steps 0..{steps - 1}"
+            )
+        force = as_points(impulse.force, f"impulses[{index}].force", dim)
+        force = np.broadcast_to(force, (batch, dim))
+        table[step] = table.get(step, 0.0) + force
+    return table
+
+
+def simulate(
+    controller: DampingController,
+    dynamics: Any,
+    plant: PointMass,
+    x0: Any,
+    v0: Any = None,
+    *,
+    steps: int,
+    obstacles: ObstacleSet | None = None,
+    velocity_noise: Any = 0.0,
+    position_noise: Any = 0.0,
+    measurement_noise: Any = 0.0,
+    impulses: Sequence[Impulse] = (),
+    seed: int | None = None,
+    allow_unstable: bool = False,
+    store_states: bool = True,
+    progress: Callable[[int, int], None] | None = None,
+) -> Trajectory:
+    """Simulate ``B`` agents under ``controller`` following ``dynamics`` on ``plant``.
+
+    Args:
+        controller: A damping controller.
+        dynamics: The desired velocity ``f(x)`` (e.g. a :class:`ModulationAvoider`).
+        plant: The point-mass plant (its ``dt`` is the control period).
+        x0: Initial positions, ``(N,)`` or ``(B, N)`` [m].
+        v0: Initial velocities (default zero) [m/s].
+        steps: Number of time steps ``T``.
+        obstacles: Obstacles to measure ``Gamma`` and distance against (default: the
+            controller's, else the dynamics'). Moving obstacles are advanced in place.
+        velocity_noise: Std of Gaussian noise added to the true velocity every step
+            [m/s]; scalar or ``(B,)``.
+        position_noise: Std of Gaussian noise added to the true position every step [m].
+        measurement_noise: Std of Gaussian noise on the velocity the controller sees
+            [m/s] (the true velocity is unchanged).
+        impulses: One-step external forces.
+        seed: Seed of the noise generator (``numpy.random.default_rng``).
+        allow_unstable: Skip the discrete-time stability check (appendix lemma), e.g. to
+            show divergence; otherwise gains beyond ``2 min eig(M) / dt`` raise
+            :class:`~passive_avoid.exceptions.UnstableGainsError`.
+        store_states: Keep positions, velocities and forces of every step (memory
+            ``~ 4 T B N`` floats); ``False`` keeps only norms, Gamma and distances.
+        progress: Called as ``progress(step, steps)`` after every step.
+    """
+    steps = int(steps)
+    if steps < 0:
+        raise InvalidParameterError(f"steps: must be >= 0, got {steps}")
+    if not isinstance(plant, PointMass):
+        raise InvalidParameterError(f"plant: expected a PointMass, got {type(plant).__name__}")
+    if not allow_unstable:
+        check_discrete_stability(controller, plant.mass, plant.dt)
+    field = as_velocity_field(dynamics)
+    dim = field.dimension
+    if dim is None:
+        dim = np.shape(x0)[-1]
+    x = np.array(np.atleast_2d(as_points(x0, "x0", dim)), dtype=np.float64)
+    if x.ndim != 2:
+        raise ShapeError(f"x0: expected shape (N,) or (B, N), got {np.shape(x0)}")
+    batch = x.shape[0]
+    if v0 is None:
+        v = np.zeros_like(x)
+    else:
+        v = np.array(np.broadcast_to(as_points(v0, "v0", dim), x.shape), dtype=np.float64)
+
+    if obstacles is None:
+        if isinstance(controller, ObstacleAwareController):
+            obstacles = controller.obstacles
+        elif isinstance(field, ModulationAvoider):
+            obstacles = field.obstacles
+    shared = (
+        isinstance(field, ModulationAvoider)
+        and isinstance(controller, ObstacleAwareController)
+        and field.obstacles is controller.obstacles
+        and (obstacles is None or obstacles is field.obstacles)
+    )
+    moving_sets = {
+        id(s): s
+        for s in (
+            obstacles,
+            getattr(field, "obstacles", None),
+            getattr(controller, "obstacles", None),
+        )
+        if isinstance(s, ObstacleSet) and s.is_moving
+    }
+
+    sigma_v = _noise_levels(velocity_noise, batch, "velocity_noise")
+    sigma_x = _noise_levels(position_noise, batch, "position_noise")
+    sigma_m = _noise_levels(measurement_noise, batch, "measurement_noise")
+    kicks = _impulse_table(impulses, steps, batch, dim)
+    rng = np.random.default_rng(seed)
+
+    def new(*shape):
+        return np.empty(shape) if store_states else None
+
+    positions, velocities = new(steps + 1, batch, dim), new(steps + 1, batch, dim)
+    desired, forces = new(steps, batch, dim), new(steps, batch, dim)
+    force_norm = np.empty((steps, batch))
+    gamma = np.full((steps + 1, batch), np.inf)
+    distance = np.full((steps + 1, batch), np.inf)
+
+    def measure(t, geometry):
+        if obstacles is None or len(obstacles) == 0:
+            return
+        if geometry is None:
+            geometry = obstacles._evaluate(x)
+        gamma[t] = np.min(geometry.gamma, axis=-1)
+        distance[t] = np.min(geometry.distance, axis=-1)
+
+    for t in range(steps):
+        geometry = controller.obstacles._evaluate(x) if shared else None
+        measure(t, geometry)
+        if store_states:
+            positions[t], velocities[t] = x, v
+        if isinstance(field, ModulationAvoider):
+            f = field.evaluate(x, geometry)
+        else:
+            f = np.asarray(field.evaluate(x), dtype=np.float64)
+        seen = v if sigma_m is None else v + sigma_m * rng.standard_normal(x.shape)
+        force = controller._force(x, seen, np.ascontiguousarray(f), geometry)
+        if store_states:
+            desired[t], forces[t] = f, force
+        force_norm[t] = np.sqrt(np.einsum("ij,ij->i", force, force))
+        if t in kicks:
+            force = force + kicks[t]
+        if sigma_v is not None:
+            v = v + sigma_v * rng.standard_normal(x.shape)
+        if sigma_x is not None:
+            x = x + sigma_x * rng.standard_normal(x.shape)
+        x, v = plant.step(x, v, force, check=False)
+        for moving in moving_sets.values():
+            moving.step(plant.dt)
+        if progress is not None:
+            progress(t + 1, steps)
+    measure(steps, None)
+    if store_states:
+        positions[steps], velocities[steps] = x, v
+    return Trajectory(
+        time=plant.dt * np.arange(steps + 1),
+        position=positions,
+        velocity=velocities,
+        desired_velocity=desired,
+        force=forces,
+        force_norm=force_norm,
+        gamma=gamma,
+        distance=distance,
+        final_position=x,
+        final_velocity=v,
+        seed=seed,
+    )
+
+
+__all__ = ["Impulse", "Trajectory", "simulate"]

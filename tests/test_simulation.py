@@ -1,0 +1,118 @@
+"""Point-mass plant and the batched closed-loop simulation."""
+
+import numpy as np
+import pytest
+
+import passive_avoid as pa
+from passive_avoid.exceptions import InvalidParameterError, ShapeError
+
+
+def qualitative_scene():
+    """SPEC 8 "qualitative (three disturbances)"."""
+    obstacles = pa.ObstacleSet(
+        [
+            pa.Cuboid([0, 0], [0.6, 0.6], margin=0.15),
+            pa.Cuboid([0, 1.5], [0.5, 0.5], margin=0.15),
+            pa.Cuboid([1.0, 0.2], [0.3, 0.3], margin=0.15),
+        ]
+    )
+    ds = pa.ModulationAvoider(pa.LinearAttractor([2.5, 0.5], gain=4, max_speed=2), obstacles)
+    starts = np.array([(-2.2, 0.5), (-2.2, 1.8), (-2.2, -0.8)])
+    kicks = pa.Impulse(100, np.array([[700, -700], [700, 350], [700, -700.0]]))
+    return obstacles, ds, starts, kicks
+
+
+def test_qualitative_scene_baseline_collides_and_ours_does_not():
+    obstacles, ds, starts, kicks = qualitative_scene()
+    plant = pa.PointMass(1.0, 0.01)
+    baseline = pa.VelocityPreservingController(100, 20, speed_critical=0.1)
+    ours = pa.ObstacleAwareController(obstacles, 200, 100, 20, 3.0, speed_critical=0.1)
+    run = {
+        name: pa.simulate(c, ds, plant, starts, steps=400, impulses=[kicks], obstacles=obstacles)
+        for name, c in [("baseline", baseline), ("ours", ours)]
+    }
+    base_min = run["baseline"].distance.min(axis=0)
+    ours_min = run["ours"].distance.min(axis=0)
+    assert base_min[0] < 0 and base_min[1] < 0  # pushed into the lone obstacle / the gap
+    assert ours_min[0] > 0 and ours_min[1] > 0
+    assert abs(base_min[2] - ours_min[2]) < 0.1  # pushed away: nearly identical
+    for result in run.values():
+        np.testing.assert_allclose(result.final_position, np.tile([2.5, 0.5], (3, 1)), atol=0.05)
+
+
+def test_integrators():
+    x, v, f = np.array([[0.0, 0.0]]), np.array([[1.0, 0.0]]), np.array([[0.0, 2.0]])
+    euler = pa.PointMass(2.0, 0.1).step(x, v, f)
+    np.testing.assert_allclose(euler.position, [[0.1, 0.0]])
+    np.testing.assert_allclose(euler.velocity, [[1.0, 0.1]])
+    semi = pa.PointMass(2.0, 0.1, "semi-implicit").step(x, v, f)
+    np.testing.assert_allclose(semi.position, [[0.1, 0.01]])
+    trap = pa.PointMass(2.0, 0.1, "trapezoid").step(x, v, f)
+    np.testing.assert_allclose(trap.position, [[0.1, 0.005]])
+    matrix = pa.PointMass(np.diag([1.0, 4.0]), 0.1).step(x, v, f)
+    np.testing.assert_allclose(matrix.velocity, [[1.0, 0.05]])
+    with pytest.raises(InvalidParameterError, match="integrator"):
+        pa.PointMass(1.0, 0.1, "rk4")
+
+
+def test_seeded_runs_are_bit_for_bit_reproducible():
+    obstacles, ds, starts, _ = qualitative_scene()
+    controller = pa.ObstacleAwareController(obstacles, 50, 40, 5)
+    plant = pa.PointMass(1.0, 0.02)
+    kwargs = dict(steps=50, velocity_noise=[0.1, 0.5, 1.0], position_noise=0.01,
+                  measurement_noise=0.05, seed=7)  # fmt: skip
+    a = pa.simulate(controller, ds, plant, starts, **kwargs)
+    b = pa.simulate(controller, ds, plant, starts, **kwargs)
+    np.testing.assert_array_equal(a.position, b.position)
+    np.testing.assert_array_equal(a.distance, b.distance)
+    c = pa.simulate(controller, ds, plant, starts, **{**kwargs, "seed": 8})
+    assert not np.array_equal(a.position, c.position)
+
+
+def test_trajectory_shapes_and_summary_mode():
+    obstacles, ds, starts, kicks = qualitative_scene()
+    controller = pa.ObstacleAwareController(obstacles, 200, 100, 20)
+    plant = pa.PointMass(1.0, 0.01)
+    full = pa.simulate(controller, ds, plant, starts, steps=30, impulses=[kicks._replace(step=5)])
+    assert full.position.shape == (31, 3, 2) and full.force.shape == (30, 3, 2)
+    assert full.gamma.shape == (31, 3) and full.distance.shape == (31, 3)
+    np.testing.assert_allclose(full.time[-1], 0.3)
+    np.testing.assert_allclose(full.force_norm, np.linalg.norm(full.force, axis=-1))
+    np.testing.assert_allclose(full.distance, obstacles.min_distance(full.position))
+    lean = pa.simulate(controller, ds, plant, starts, steps=30, impulses=[kicks._replace(step=5)],
+                       store_states=False)  # fmt: skip
+    assert lean.position is None
+    np.testing.assert_array_equal(lean.distance, full.distance)
+    np.testing.assert_array_equal(lean.final_position, full.position[-1])
+
+
+def test_impulse_changes_the_velocity_by_force_dt_over_mass():
+    controller = pa.VelocityPreservingController(1e-9, 1e-9)
+    plant = pa.PointMass(2.0, 0.01)
+    result = pa.simulate(controller, pa.ConstantVelocity([0.0, 0.0]), plant, [0.0, 0.0],
+                         steps=3, impulses=[pa.Impulse(1, [200.0, 0.0])])  # fmt: skip
+    np.testing.assert_allclose(result.velocity[2, 0], [1.0, 0.0], atol=1e-9)
+
+
+def test_simulation_rejects_bad_arguments():
+    obstacles, ds, starts, _ = qualitative_scene()
+    controller = pa.VelocityPreservingController(10, 1)
+    plant = pa.PointMass(1.0, 0.01)
+    with pytest.raises(ShapeError, match="velocity_noise"):
+        pa.simulate(controller, ds, plant, starts, steps=2, velocity_noise=[0.1, 0.2])
+    with pytest.raises(InvalidParameterError, match="velocity_noise"):
+        pa.simulate(controller, ds, plant, starts, steps=2, velocity_noise=-1.0)
+    with pytest.raises(InvalidParameterError, match=r"impulses\[0\]"):
+        pa.simulate(controller, ds, plant, starts, steps=2, impulses=[pa.Impulse(5, [1.0, 0])])
+    with pytest.raises(ShapeError, match="x0"):
+        pa.simulate(controller, ds, plant, [0.0, 0.0, 0.0], steps=2)
+
+
+def test_moving_obstacles_are_advanced():
+    box = pa.Cuboid([2.0, 0.0], [0.5, 0.5], linear_velocity=[-1.0, 0.0])
+    obstacles = pa.ObstacleSet([box])
+    ds = pa.ModulationAvoider(pa.LinearAttractor([4.0, 0.0], max_speed=1.0), obstacles)
+    controller = pa.ObstacleAwareController(obstacles, 20, 10, 2)
+    result = pa.simulate(controller, ds, pa.PointMass(1.0, 0.05), [0.0, 0.0], steps=40)
+    np.testing.assert_allclose(obstacles[0].center, [0.0, 0.0], atol=1e-12)
+    assert np.all(result.distance > -0.05)
