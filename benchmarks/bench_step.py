@@ -1,0 +1,113 @@
+"""Time one full control step (ds + obstacle-aware force + plant) and batched throughput.
+
+Run:  python benchmarks/bench_step.py [--quick]
+
+Prints medians and 90th percentiles. Speed claims of the project live here, never in the
+unit tests. The first call of every kernel is excluded (JIT compile / cache load).
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import platform
+import sys
+import time
+
+import numpy as np
+
+sys.path.insert(0, os.path.dirname(__file__))
+import passive_avoid as pa  # noqa: E402
+from scenes import clutter_scene, position_noise_scene, velocity_noise_scene  # noqa: E402
+
+
+def timings(function, repeats: int) -> np.ndarray:
+    function()  # warm-up (compile or load the cached kernels)
+    samples = np.empty(repeats)
+    clock = time.perf_counter_ns
+    for i in range(repeats):
+        start = clock()
+        function()
+        samples[i] = clock() - start
+    return samples / 1e3  # microseconds
+
+
+def full_step(obstacles, base, dt, *, start, strict: bool = True):
+    ds = pa.ModulationAvoider(base, obstacles)
+    controller = pa.ObstacleAwareController(obstacles, 0.9 / dt, 0.8 / dt, 0.1 / dt, strict=strict)
+    plant = pa.PointMass(1.0, dt)
+    state = {"x": np.array(start, dtype=float), "v": np.zeros(len(start))}
+
+    def step():
+        x, v = state["x"], state["v"]
+        f = ds(x)
+        tau = controller.force(x, v, f)
+        state["x"], state["v"] = plant.step(x, v, tau)
+        if not np.all(np.abs(state["x"]) < 10):  # keep the agent in the scene
+            state["x"], state["v"] = np.array(start, dtype=float), np.zeros(len(start))
+
+    return step
+
+
+def batched_throughput(obstacles, base, dt, agents: int, steps: int) -> float:
+    rng = np.random.default_rng(0)
+    ds = pa.ModulationAvoider(base, obstacles)
+    controller = pa.ObstacleAwareController(obstacles, 0.9 / dt, 0.8 / dt, 0.1 / dt)
+    plant = pa.PointMass(1.0, dt)
+    x0 = np.array([-2.5, 1.0]) + 0.05 * rng.standard_normal((agents, 2))
+    pa.simulate(controller, ds, plant, x0, steps=2, store_states=False)  # warm-up
+    start = time.perf_counter()
+    pa.simulate(controller, ds, plant, x0, steps=steps, velocity_noise=0.1, seed=0,
+                store_states=False)  # fmt: skip
+    return agents * steps / (time.perf_counter() - start)
+
+
+def row(name: str, samples: np.ndarray, target: str) -> str:
+    return (f"| {name} | {np.median(samples):8.1f} | {np.percentile(samples, 90):8.1f} "
+            f"| {target} |")  # fmt: skip
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true", help="fewer repeats")
+    args = parser.parse_args()
+    repeats = 2000 if args.quick else 20000
+
+    print(f"passive-avoid {pa.__version__}, Python {platform.python_version()}, "
+          f"NumPy {np.__version__}, {platform.machine()}, {os.cpu_count()} cores\n")  # fmt: skip
+    print("| case | median [us] | p90 [us] | target |")
+    print("|---|---:|---:|---|")
+    two, two_base, dt2 = velocity_noise_scene()
+    four, four_base, dt4 = position_noise_scene()
+    clutter, clutter_base, dt3 = clutter_scene()
+    print(row("full step, two boxes, 2-D", timings(full_step(two, two_base, dt2, start=[-2.5, 1.0]), repeats), "<= 10"))
+    print(row("full step, two boxes, 2-D, strict=False",
+              timings(full_step(two, two_base, dt2, start=[-2.5, 1.0], strict=False), repeats), "-"))  # fmt: skip
+    print(row("full step, four boxes, 2-D", timings(full_step(four, four_base, dt4, start=[-2.5, -1.0]), repeats), "<= 15"))
+    print(row("full step, 3-D, 10 obstacles", timings(full_step(clutter, clutter_base, dt3, start=[-4.0, -4.0, -4.0]), repeats), "<= 30"))
+    baseline = pa.VelocityPreservingController(64.0, 16.0)
+    x3, v3, f3 = np.array([0.1, 0.2, 0.3]), np.array([0.0, 0.1, 0.0]), np.array([0.2, 0.0, 0.1])
+    print(row("baseline force alone, 3-D", timings(lambda: baseline.force(x3, v3, f3), repeats), "<= 3"))
+
+    agents = 10_000
+    steps = 50 if args.quick else 200
+    rate = batched_throughput(two, two_base, dt2, agents, steps)
+    print(f"\nbatched, {agents} agents, two boxes (simulate, velocity noise): "
+          f"{rate:.3g} agent-steps/s (target >= 5e6)")  # fmt: skip
+
+    print("\nScaling with the number of obstacles K (3-D, full step, median us):")
+    print("| K | median [us] | per obstacle [us] |\n|---:|---:|---:|")
+    for k in (1, 2, 5, 10, 20, 50):
+        obstacles, base, dt = clutter_scene(k)
+        t = np.median(timings(full_step(obstacles, base, dt, start=[-4.0, -4.0, -4.0]), repeats // 4))
+        print(f"| {k} | {t:.1f} | {t / k:.2f} |")
+    print("\nScaling with the dimension N (10 obstacles, full step, median us):")
+    print("| N | median [us] |\n|---:|---:|")
+    for n in (2, 3, 6):
+        obstacles, base, dt = clutter_scene(10, n)
+        t = np.median(timings(full_step(obstacles, base, dt, start=[-4.0] * n), repeats // 4))
+        print(f"| {n} | {t:.1f} |")
+
+
+if __name__ == "__main__":
+    main()
