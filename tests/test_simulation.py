@@ -116,3 +116,17 @@ def test_moving_obstacles_are_advanced():
     result = pa.simulate(controller, ds, pa.PointMass(1.0, 0.05), [0.0, 0.0], steps=40)
     np.testing.assert_allclose(obstacles[0].center, [0.0, 0.0], atol=1e-12)
     assert np.all(result.distance > -0.05)
+
+
+def test_states_of_selected_agents_only():
+    obstacles, ds, starts, kicks = qualitative_scene()
+    controller = pa.ObstacleAwareController(obstacles, 200, 100, 20)
+    plant = pa.PointMass(1.0, 0.01)
+    full = pa.simulate(controller, ds, plant, starts, steps=20, impulses=[kicks._replace(step=5)])
+    some = pa.simulate(controller, ds, plant, starts, steps=20, impulses=[kicks._replace(step=5)],
+                       store_states=[2, 0])  # fmt: skip
+    assert some.position.shape == (21, 2, 2)
+    np.testing.assert_array_equal(some.position, full.position[:, [2, 0]])
+    np.testing.assert_array_equal(some.force, full.force[:, [2, 0]])
+    with pytest.raises(InvalidParameterError, match="store_states"):
+        pa.simulate(controller, ds, plant, starts, steps=2, store_states=[3])

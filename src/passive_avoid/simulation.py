@@ -105,7 +105,7 @@ def simulate(
     impulses: Sequence[Impulse] = (),
     seed: int | None = None,
     allow_unstable: bool = False,
-    store_states: bool = True,
+    store_states: bool | Sequence[int] = True,
     progress: Callable[[int, int], None] | None = None,
 ) -> Trajectory:
     """Simulate ``B`` agents under ``controller`` following ``dynamics`` on ``plant``.
@@ -130,7 +130,9 @@ def simulate(
             show divergence; otherwise gains beyond ``2 min eig(M) / dt`` raise
             :class:`~passive_avoid.exceptions.UnstableGainsError`.
         store_states: Keep positions, velocities and forces of every step (memory
-            ``~ 4 T B N`` floats); ``False`` keeps only norms, Gamma and distances.
+            ``~ 4 T B N`` floats); ``False`` keeps only norms, Gamma and distances; a
+            sequence of agent indices keeps the states of those agents only (in that
+            order, axis 1 of the stored arrays).
         progress: Called as ``progress(step, steps)`` after every step.
     """
     steps = int(steps)
@@ -180,11 +182,23 @@ def simulate(
     kicks = _impulse_table(impulses, steps, batch, dim)
     rng = np.random.default_rng(seed)
 
-    def new(*shape):
-        return np.empty(shape) if store_states else None
+    if store_states is True:
+        keep: Any = slice(None)
+        kept = batch
+    elif store_states is False:
+        keep, kept = None, 0
+    else:
+        keep = np.asarray(store_states, dtype=np.int64).reshape(-1)
+        if keep.size and (keep.min() < 0 or keep.max() >= batch):
+            raise InvalidParameterError(f"store_states: agent indices must be in 0..{batch - 1}")
+        kept = keep.size
+    storing = keep is not None
 
-    positions, velocities = new(steps + 1, batch, dim), new(steps + 1, batch, dim)
-    desired, forces = new(steps, batch, dim), new(steps, batch, dim)
+    def new(*shape):
+        return np.empty(shape) if storing else None
+
+    positions, velocities = new(steps + 1, kept, dim), new(steps + 1, kept, dim)
+    desired, forces = new(steps, kept, dim), new(steps, kept, dim)
     force_norm = np.empty((steps, batch))
     gamma = np.full((steps + 1, batch), np.inf)
     distance = np.full((steps + 1, batch), np.inf)
@@ -200,16 +214,16 @@ def simulate(
     for t in range(steps):
         geometry = controller.obstacles._evaluate(x) if shared else None
         measure(t, geometry)
-        if store_states:
-            positions[t], velocities[t] = x, v
+        if storing:
+            positions[t], velocities[t] = x[keep], v[keep]
         if isinstance(field, ModulationAvoider):
             f = field.evaluate(x, geometry)
         else:
             f = np.asarray(field.evaluate(x), dtype=np.float64)
         seen = v if sigma_m is None else v + sigma_m * rng.standard_normal(x.shape)
         force = controller._force(x, seen, np.ascontiguousarray(f), geometry)
-        if store_states:
-            desired[t], forces[t] = f, force
+        if storing:
+            desired[t], forces[t] = f[keep], force[keep]
         force_norm[t] = np.sqrt(np.einsum("ij,ij->i", force, force))
         if t in kicks:
             force = force + kicks[t]
@@ -223,8 +237,8 @@ def simulate(
         if progress is not None:
             progress(t + 1, steps)
     measure(steps, None)
-    if store_states:
-        positions[steps], velocities[steps] = x, v
+    if storing:
+        positions[steps], velocities[steps] = x[keep], v[keep]
     return Trajectory(
         time=plant.dt * np.arange(steps + 1),
         position=positions,
