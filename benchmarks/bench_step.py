@@ -17,8 +17,9 @@ import time
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(__file__))
-import passive_avoid as pa  # noqa: E402
-from scenes import clutter_scene, position_noise_scene, velocity_noise_scene  # noqa: E402
+from scenes import clutter_scene, position_noise_scene, velocity_noise_scene
+
+import passive_avoid as pa
 
 
 def timings(function, repeats: int) -> np.ndarray:
@@ -57,14 +58,14 @@ def batched_throughput(obstacles, base, dt, agents: int, steps: int) -> float:
     x0 = np.array([-2.5, 1.0]) + 0.05 * rng.standard_normal((agents, 2))
     pa.simulate(controller, ds, plant, x0, steps=2, store_states=False)  # warm-up
     start = time.perf_counter()
-    pa.simulate(controller, ds, plant, x0, steps=steps, velocity_noise=0.1, seed=0,
-                store_states=False)  # fmt: skip
+    pa.simulate(
+        controller, ds, plant, x0, steps=steps, velocity_noise=0.1, seed=0, store_states=False
+    )
     return agents * steps / (time.perf_counter() - start)
 
 
 def row(name: str, samples: np.ndarray, target: str) -> str:
-    return (f"| {name} | {np.median(samples):8.1f} | {np.percentile(samples, 90):8.1f} "
-            f"| {target} |")  # fmt: skip
+    return f"| {name} | {np.median(samples):8.1f} | {np.percentile(samples, 90):8.1f} | {target} |"
 
 
 def main() -> None:
@@ -73,33 +74,68 @@ def main() -> None:
     args = parser.parse_args()
     repeats = 2000 if args.quick else 20000
 
-    print(f"passive-avoid {pa.__version__}, Python {platform.python_version()}, "
-          f"NumPy {np.__version__}, {platform.machine()}, {os.cpu_count()} cores\n")  # fmt: skip
+    print(
+        f"passive-avoid {pa.__version__}, Python {platform.python_version()}, "
+        f"NumPy {np.__version__}, {platform.machine()}, {os.cpu_count()} cores\n"
+    )
     print("| case | median [us] | p90 [us] | target |")
     print("|---|---:|---:|---|")
     two, two_base, dt2 = velocity_noise_scene()
     four, four_base, dt4 = position_noise_scene()
     clutter, clutter_base, dt3 = clutter_scene()
-    print(row("full step, two boxes, 2-D", timings(full_step(two, two_base, dt2, start=[-2.5, 1.0]), repeats), "<= 10"))
-    print(row("full step, two boxes, 2-D, strict=False",
-              timings(full_step(two, two_base, dt2, start=[-2.5, 1.0], strict=False), repeats), "-"))  # fmt: skip
-    print(row("full step, four boxes, 2-D", timings(full_step(four, four_base, dt4, start=[-2.5, -1.0]), repeats), "<= 15"))
-    print(row("full step, 3-D, 10 obstacles", timings(full_step(clutter, clutter_base, dt3, start=[-4.0, -4.0, -4.0]), repeats), "<= 30"))
+    print(
+        row(
+            "full step, two boxes, 2-D",
+            timings(full_step(two, two_base, dt2, start=[-2.5, 1.0]), repeats),
+            "<= 10",
+        )
+    )
+    print(
+        row(
+            "full step, two boxes, 2-D, strict=False",
+            timings(full_step(two, two_base, dt2, start=[-2.5, 1.0], strict=False), repeats),
+            "-",
+        )
+    )
+    print(
+        row(
+            "full step, four boxes, 2-D",
+            timings(full_step(four, four_base, dt4, start=[-2.5, -1.0]), repeats),
+            "<= 15",
+        )
+    )
+    print(
+        row(
+            "full step, 3-D, 10 obstacles",
+            timings(full_step(clutter, clutter_base, dt3, start=[-4.0, -4.0, -4.0]), repeats),
+            "<= 30",
+        )
+    )
     baseline = pa.VelocityPreservingController(64.0, 16.0)
     x3, v3, f3 = np.array([0.1, 0.2, 0.3]), np.array([0.0, 0.1, 0.0]), np.array([0.2, 0.0, 0.1])
-    print(row("baseline force alone, 3-D", timings(lambda: baseline.force(x3, v3, f3), repeats), "<= 3"))
+    print(
+        row(
+            "baseline force alone, 3-D",
+            timings(lambda: baseline.force(x3, v3, f3), repeats),
+            "<= 3",
+        )
+    )
 
     agents = 10_000
     steps = 50 if args.quick else 200
     rate = batched_throughput(two, two_base, dt2, agents, steps)
-    print(f"\nbatched, {agents} agents, two boxes (simulate, velocity noise): "
-          f"{rate:.3g} agent-steps/s (target >= 5e6)")  # fmt: skip
+    print(
+        f"\nbatched, {agents} agents, two boxes (simulate, velocity noise): "
+        f"{rate:.3g} agent-steps/s (target >= 5e6)"
+    )
 
     print("\nScaling with the number of obstacles K (3-D, full step, median us):")
     print("| K | median [us] | per obstacle [us] |\n|---:|---:|---:|")
     for k in (1, 2, 5, 10, 20, 50):
         obstacles, base, dt = clutter_scene(k)
-        t = np.median(timings(full_step(obstacles, base, dt, start=[-4.0, -4.0, -4.0]), repeats // 4))
+        t = np.median(
+            timings(full_step(obstacles, base, dt, start=[-4.0, -4.0, -4.0]), repeats // 4)
+        )
         print(f"| {k} | {t:.1f} | {t / k:.2f} |")
     print("\nScaling with the dimension N (10 obstacles, full step, median us):")
     print("| N | median [us] |\n|---:|---:|")

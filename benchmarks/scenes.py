@@ -28,8 +28,13 @@ def position_noise_scene():
         c = np.array(corner)
         for offset, angle in ((a, ra), (b, rb)):
             boxes.append(
-                pa.Cuboid(c + offset, [1.3, 0.3], rotation=np.deg2rad(angle), margin=0.15,
-                          reference_point=[0.5, 0.0])  # fmt: skip
+                pa.Cuboid(
+                    c + offset,
+                    [1.3, 0.3],
+                    rotation=np.deg2rad(angle),
+                    margin=0.15,
+                    reference_point=[0.5, 0.0],
+                )
             )
     return pa.ObstacleSet(boxes), pa.LinearAttractor([2.5, 1.0], max_speed=1.0), 0.02
 
@@ -44,8 +49,12 @@ def clutter_scene(count: int = 10, dimension: int = 3, seed: int = 0):
         if np.linalg.det(q) < 0:
             q[:, 0] *= -1
         if index % 2:
-            obstacles.append(pa.Cuboid(center, rng.uniform(0.3, 1.0, dimension), rotation=q, margin=0.1))
+            obstacles.append(
+                pa.Cuboid(center, rng.uniform(0.3, 1.0, dimension), rotation=q, margin=0.1)
+            )
         else:
-            obstacles.append(pa.Ellipsoid(center, rng.uniform(0.2, 0.6, dimension), rotation=q, margin=0.1))
+            obstacles.append(
+                pa.Ellipsoid(center, rng.uniform(0.2, 0.6, dimension), rotation=q, margin=0.1)
+            )
     attractor = pa.LinearAttractor(np.full(dimension, 4.0), max_speed=1.0)
     return pa.ObstacleSet(obstacles), attractor, 0.002

@@ -92,8 +92,15 @@ def test_discrete_time_scene_one(k):
     dt = 0.4
     plant = pa.PointMass(1.0, dt)
     controller = pa.VelocityPreservingController(0.9 * k / dt, 1.0 * k / dt)
-    result = pa.simulate(controller, pa.ConstantVelocity([1.0, 0.0]), plant, [0.0, 0.0],
-                         [1.0, -1.0], steps=100, allow_unstable=True)  # fmt: skip
+    result = pa.simulate(
+        controller,
+        pa.ConstantVelocity([1.0, 0.0]),
+        plant,
+        [0.0, 0.0],
+        [1.0, -1.0],
+        steps=100,
+        allow_unstable=True,
+    )
     error = result.velocity[:, 0] - [1.0, 0.0]
     if k == 1.0:
         # s = m / dt across the motion: deadbeat, corrected in one step
@@ -113,10 +120,18 @@ def test_unstable_gains_raise_in_simulation_unless_allowed():
     plant = pa.PointMass(1.0, dt)
     with pytest.raises(pa.UnstableGainsError, match="200"):
         pa.simulate(controller, pa.ConstantVelocity([1.0, 0.0]), plant, [0.0, 0.0], steps=10)
-    diverged = pa.simulate(controller, pa.ConstantVelocity([1.0, 0.0]), plant, [0.0, 0.0],
-                           [1.0, 1.0], steps=60, allow_unstable=True)  # fmt: skip
+    diverged = pa.simulate(
+        controller,
+        pa.ConstantVelocity([1.0, 0.0]),
+        plant,
+        [0.0, 0.0],
+        [1.0, 1.0],
+        steps=60,
+        allow_unstable=True,
+    )
     assert np.abs(diverged.final_velocity).max() > 1e9
     deadbeat = pa.VelocityPreservingController(1.0 / dt, 1.0 / dt)
-    corrected = pa.simulate(deadbeat, pa.ConstantVelocity([1.0, 0.0]), plant, [0.0, 0.0],
-                            [1.0, 1.0], steps=1)  # fmt: skip
+    corrected = pa.simulate(
+        deadbeat, pa.ConstantVelocity([1.0, 0.0]), plant, [0.0, 0.0], [1.0, 1.0], steps=1
+    )
     np.testing.assert_allclose(corrected.final_velocity, [[1.0, 0.0]], atol=1e-12)

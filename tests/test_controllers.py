@@ -2,11 +2,11 @@
 
 import numpy as np
 import pytest
-from helpers import random_scene, unit
 from hypothesis import given
 from hypothesis import strategies as st
 
 import passive_avoid as pa
+from helpers import random_scene, unit
 
 S_O, S_F, S_C = 200.0, 100.0, 20.0
 
@@ -125,8 +125,10 @@ def test_force_is_continuous_across_the_leaving_compliance_switch(n, rng):
         # D jumps by w (s_o - s_c) q_1 q_1^T, which annihilates f - xdot on the switch,
         # so the force jumps only by O(|D| eps)
         assert np.linalg.norm(inward - outward) <= 2 * S_O * eps * np.linalg.norm(normal)
-        assert not np.allclose(controller.damping(x, on_switch - eps * normal, f),
-                               controller.damping(x, on_switch + eps * normal, f))  # fmt: skip
+        assert not np.allclose(
+            controller.damping(x, on_switch - eps * normal, f),
+            controller.damping(x, on_switch + eps * normal, f),
+        )
 
 
 def test_force_is_continuous_as_the_desired_speed_vanishes(rng):

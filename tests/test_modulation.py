@@ -2,9 +2,9 @@
 
 import numpy as np
 import pytest
-from helpers import random_obstacle, random_scene, unit
 
 import passive_avoid as pa
+from helpers import random_obstacle, random_scene, unit
 
 
 def closed_form(obstacle, x, f_b, tail_effect):
@@ -36,8 +36,9 @@ def test_single_obstacle_equals_the_closed_form(n, tail_effect, rng):
         obstacle = random_obstacle(rng, n, kind)
         x = obstacle.center + rng.uniform(-4, 4, (60, n))
         f_b = rng.standard_normal((60, n))
-        ds = pa.ModulationAvoider(lambda p, f=f_b: f, pa.ObstacleSet([obstacle]),
-                                  tail_effect=tail_effect)  # fmt: skip
+        ds = pa.ModulationAvoider(
+            lambda p, f=f_b: f, pa.ObstacleSet([obstacle]), tail_effect=tail_effect
+        )
         np.testing.assert_allclose(ds(x), closed_form(obstacle, x, f_b, tail_effect), atol=1e-10)
 
 

@@ -2,9 +2,9 @@
 
 import numpy as np
 import pytest
-from helpers import box_sdf, random_obstacle, random_rotation, unit
 
 import passive_avoid as pa
+from helpers import box_sdf, random_obstacle, random_rotation, unit
 from passive_avoid.exceptions import InvalidGeometryError, ShapeError
 
 DIMENSIONS = [2, 3, 5]
@@ -174,11 +174,14 @@ def test_concave_corner_from_two_boxes_sharing_a_reference_point():
         [
             pa.Cuboid(corner + [-0.5, 0], [1.3, 0.3], margin=0.15, reference_point=[0.5, 0]),
             pa.Cuboid(
-                corner + [0, -0.5], [1.3, 0.3], rotation=np.pi / 2, margin=0.15,
+                corner + [0, -0.5],
+                [1.3, 0.3],
+                rotation=np.pi / 2,
+                margin=0.15,
                 reference_point=[0.5, 0],
             ),
         ]
-    )  # fmt: skip
+    )
     np.testing.assert_allclose(boxes[0].reference_point, corner)
     np.testing.assert_allclose(boxes[1].reference_point, corner)
     assert np.all(boxes.gamma(corner) < 1e-12)

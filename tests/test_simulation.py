@@ -59,8 +59,13 @@ def test_seeded_runs_are_bit_for_bit_reproducible():
     obstacles, ds, starts, _ = qualitative_scene()
     controller = pa.ObstacleAwareController(obstacles, 50, 40, 5)
     plant = pa.PointMass(1.0, 0.02)
-    kwargs = dict(steps=50, velocity_noise=[0.1, 0.5, 1.0], position_noise=0.01,
-                  measurement_noise=0.05, seed=7)  # fmt: skip
+    kwargs = dict(
+        steps=50,
+        velocity_noise=[0.1, 0.5, 1.0],
+        position_noise=0.01,
+        measurement_noise=0.05,
+        seed=7,
+    )
     a = pa.simulate(controller, ds, plant, starts, **kwargs)
     b = pa.simulate(controller, ds, plant, starts, **kwargs)
     np.testing.assert_array_equal(a.position, b.position)
@@ -79,8 +84,15 @@ def test_trajectory_shapes_and_summary_mode():
     np.testing.assert_allclose(full.time[-1], 0.3)
     np.testing.assert_allclose(full.force_norm, np.linalg.norm(full.force, axis=-1))
     np.testing.assert_allclose(full.distance, obstacles.min_distance(full.position))
-    lean = pa.simulate(controller, ds, plant, starts, steps=30, impulses=[kicks._replace(step=5)],
-                       store_states=False)  # fmt: skip
+    lean = pa.simulate(
+        controller,
+        ds,
+        plant,
+        starts,
+        steps=30,
+        impulses=[kicks._replace(step=5)],
+        store_states=False,
+    )
     assert lean.position is None
     np.testing.assert_array_equal(lean.distance, full.distance)
     np.testing.assert_array_equal(lean.final_position, full.position[-1])
@@ -89,13 +101,19 @@ def test_trajectory_shapes_and_summary_mode():
 def test_impulse_changes_the_velocity_by_force_dt_over_mass():
     controller = pa.VelocityPreservingController(1e-9, 1e-9)
     plant = pa.PointMass(2.0, 0.01)
-    result = pa.simulate(controller, pa.ConstantVelocity([0.0, 0.0]), plant, [0.0, 0.0],
-                         steps=3, impulses=[pa.Impulse(1, [200.0, 0.0])])  # fmt: skip
+    result = pa.simulate(
+        controller,
+        pa.ConstantVelocity([0.0, 0.0]),
+        plant,
+        [0.0, 0.0],
+        steps=3,
+        impulses=[pa.Impulse(1, [200.0, 0.0])],
+    )
     np.testing.assert_allclose(result.velocity[2, 0], [1.0, 0.0], atol=1e-9)
 
 
 def test_simulation_rejects_bad_arguments():
-    obstacles, ds, starts, _ = qualitative_scene()
+    _, ds, starts, _ = qualitative_scene()
     controller = pa.VelocityPreservingController(10, 1)
     plant = pa.PointMass(1.0, 0.01)
     with pytest.raises(ShapeError, match="velocity_noise"):
@@ -123,8 +141,15 @@ def test_states_of_selected_agents_only():
     controller = pa.ObstacleAwareController(obstacles, 200, 100, 20)
     plant = pa.PointMass(1.0, 0.01)
     full = pa.simulate(controller, ds, plant, starts, steps=20, impulses=[kicks._replace(step=5)])
-    some = pa.simulate(controller, ds, plant, starts, steps=20, impulses=[kicks._replace(step=5)],
-                       store_states=[2, 0])  # fmt: skip
+    some = pa.simulate(
+        controller,
+        ds,
+        plant,
+        starts,
+        steps=20,
+        impulses=[kicks._replace(step=5)],
+        store_states=[2, 0],
+    )
     assert some.position.shape == (21, 2, 2)
     np.testing.assert_array_equal(some.position, full.position[:, [2, 0]])
     np.testing.assert_array_equal(some.force, full.force[:, [2, 0]])

@@ -24,8 +24,15 @@ from .exceptions import PassiveAvoidError
 def _progress_bar(total: int, description: str):
     from tqdm import tqdm
 
-    return tqdm(total=total, desc=f"{description:<16}", unit="step", mininterval=0.5,
-                file=sys.stderr, leave=True, dynamic_ncols=True)  # fmt: skip
+    return tqdm(
+        total=total,
+        desc=f"{description:<16}",
+        unit="step",
+        mininterval=0.5,
+        file=sys.stderr,
+        leave=True,
+        dynamic_ncols=True,
+    )
 
 
 def _require_matplotlib() -> None:
@@ -65,15 +72,25 @@ def _run_scenes(scene_refs: Sequence[str | Path], args: argparse.Namespace) -> i
         extra.update(summary)
     elapsed = time.perf_counter() - started
     command = "passive-avoid " + " ".join(shlex.quote(a) for a in sys.argv[1:])
-    report = write_outputs(results, out, command=command, seed=args.seed, epochs=args.epochs,
-                           elapsed=elapsed, figures=written, extra_sections=sections,
-                           extra_summary=extra)  # fmt: skip
+    report = write_outputs(
+        results,
+        out,
+        command=command,
+        seed=args.seed,
+        epochs=args.epochs,
+        elapsed=elapsed,
+        figures=written,
+        extra_sections=sections,
+        extra_summary=extra,
+    )
     from .experiments.claims import check_claims
 
     claims = [c for r in results for c in check_claims(r)]
-    print(f"\nwrote {report} ({len(claims)} claims: "
-          f"{sum(c.holds is True for c in claims)} hold, "
-          f"{sum(c.holds is False for c in claims)} do not) in {elapsed:.1f} s")  # fmt: skip
+    print(
+        f"\nwrote {report} ({len(claims)} claims: "
+        f"{sum(c.holds is True for c in claims)} hold, "
+        f"{sum(c.holds is False for c in claims)} do not) in {elapsed:.1f} s"
+    )
     for claim in claims:
         mark = {True: "holds", False: "FAILS", None: "n/a  "}[claim.holds]
         print(f"  [{mark}] {claim.experiment}: {claim.paper}")
@@ -87,8 +104,10 @@ def _reproduce(args: argparse.Namespace) -> int:
     if args.only:
         unknown = sorted(set(args.only) - set(names))
         if unknown:
-            raise SystemExit(f"passive-avoid: --only: unknown scene(s) {', '.join(unknown)}; "
-                             f"choose from {', '.join(names)}")  # fmt: skip
+            raise SystemExit(
+                f"passive-avoid: --only: unknown scene(s) {', '.join(unknown)}; "
+                f"choose from {', '.join(names)}"
+            )
         names = [n for n in names if n in args.only]
     return _run_scenes(names, args)
 
@@ -102,12 +121,16 @@ def _check_gains(args: argparse.Namespace) -> int:
 
     gains = [g for g in (args.s_obstacle, args.s_follow, args.s_compliant) if g is not None]
     recommended = recommended_gains(args.mass, args.dt)
-    print(f"mass {args.mass:g} kg, dt {args.dt:g} s: bound 2 min eig(M) / dt = "
-          f"{2 * recommended.s_follow:g} N s/m")  # fmt: skip
-    print(f"recommended (appendix): s_obstacle = {recommended.s_obstacle:g} (on the bound: "
-          "the error along that direction flips sign without decaying), "
-          f"s_follow = {recommended.s_follow:g} (deadbeat), "
-          f"s_compliant = {recommended.s_compliant:g} N s/m")  # fmt: skip
+    print(
+        f"mass {args.mass:g} kg, dt {args.dt:g} s: bound 2 min eig(M) / dt = "
+        f"{2 * recommended.s_follow:g} N s/m"
+    )
+    print(
+        f"recommended (appendix): s_obstacle = {recommended.s_obstacle:g} (on the bound: "
+        "the error along that direction flips sign without decaying), "
+        f"s_follow = {recommended.s_follow:g} (deadbeat), "
+        f"s_compliant = {recommended.s_compliant:g} N s/m"
+    )
     if not gains:
         return 0
     verdict = discrete_stability(gains, args.mass, args.dt)
@@ -134,8 +157,10 @@ def _demo(args: argparse.Namespace) -> int:
         for condition in ("disturbed", "undisturbed"):
             mask = runs.where(controller=spec.name, condition=condition)
             values = runs["min_distance"][mask]
-            print(f"{spec.label + ' ' + condition:<30}"
-                  + "".join(f"{v:>26.3f}" for v in np.asarray(values, dtype=float)))  # fmt: skip
+            print(
+                f"{spec.label + ' ' + condition:<30}"
+                + "".join(f"{v:>26.3f}" for v in np.asarray(values, dtype=float))
+            )
     return 0
 
 
@@ -143,8 +168,9 @@ def _add_outputs(parser: argparse.ArgumentParser, default_out: str) -> None:
     parser.add_argument(
         "--out", default=default_out, help=f"output folder (default {default_out})"
     )
-    parser.add_argument("--epochs", type=int, default=10,
-                        help="runs per noise level (default 10, the paper's)")  # fmt: skip
+    parser.add_argument(
+        "--epochs", type=int, default=10, help="runs per noise level (default 10, the paper's)"
+    )
     parser.add_argument("--seed", type=int, default=0, help="seed of the noise (default 0)")
 
 
@@ -167,8 +193,11 @@ def build_parser() -> argparse.ArgumentParser:
     reproduce.add_argument("--only", nargs="+", metavar="NAME", help="run only these scenes")
     reproduce.set_defaults(handler=_reproduce)
 
-    run = commands.add_parser("run", help="run one scene file (TOML)",
-                              description="Run one scene file; same outputs as reproduce.")  # fmt: skip
+    run = commands.add_parser(
+        "run",
+        help="run one scene file (TOML)",
+        description="Run one scene file; same outputs as reproduce.",
+    )
     run.add_argument("scene", help="path to a scene .toml file, or a built-in scene name")
     _add_outputs(run, "results")
     run.set_defaults(handler=_run)

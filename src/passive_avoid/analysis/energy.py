@@ -44,8 +44,11 @@ def energy_rate(xdot: Any, damping: Any, f: Any, external_force: Any = None) -> 
     """``dW/dt = -xdot^T D (xdot - f) + xdot^T tau_e`` [W] (proof of lemma:passivity)."""
     rate = -passivity_margin(xdot, damping, f)
     if external_force is not None:
-        rate = rate + np.einsum("...i,...i->...", as_float_array(xdot, "xdot"),
-                                as_float_array(external_force, "external_force"))  # fmt: skip
+        rate = rate + np.einsum(
+            "...i,...i->...",
+            as_float_array(xdot, "xdot"),
+            as_float_array(external_force, "external_force"),
+        )
     return rate
 
 

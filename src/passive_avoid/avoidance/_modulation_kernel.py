@@ -198,6 +198,13 @@ def modulate(gamma, normal, ref_dir, base, obstacle_velocity, tail_effect, out):
     work = np.empty((m, k + 2, n))
     for p in prange(m):
         modulate_point(
-            gamma[p], normal[p], ref_dir[p], base[p], obstacle_velocity[p], tail_effect,
-            weights[p], work[p], out[p],
-        )  # fmt: skip
+            gamma[p],
+            normal[p],
+            ref_dir[p],
+            base[p],
+            obstacle_velocity[p],
+            tail_effect,
+            weights[p],
+            work[p],
+            out[p],
+        )

@@ -178,10 +178,17 @@ def diagnostics(gamma, normal, f, xdot, params, matrices, vectors, scalars):
         for i in range(n):
             p_abs += q_1[i] * q_f[i]
         p_abs = abs(p_abs)
-        assemble(w_p * s_o + (1.0 - w_p) * s_cb, (1.0 - w_p) * (s_f - s_cb), 0.0, 0.0,
-                 q_f, q_1, h, matrices[p, 0])  # fmt: skip
-        assemble(s_cb, 0.0, s_1 - s_cb, (s_f - s_cb) / (1.0 + p_abs), q_f, q_1, h,
-                 matrices[p, 1])  # fmt: skip
+        assemble(
+            w_p * s_o + (1.0 - w_p) * s_cb,
+            (1.0 - w_p) * (s_f - s_cb),
+            0.0,
+            0.0,
+            q_f,
+            q_1,
+            h,
+            matrices[p, 0],
+        )
+        assemble(s_cb, 0.0, s_1 - s_cb, (s_f - s_cb) / (1.0 + p_abs), q_f, q_1, h, matrices[p, 1])
         assemble(a, b, c, d, q_f, q_1, h, matrices[p, 2])
         for i in range(n):
             vectors[p, 0, i] = n_norm * q_1[i]

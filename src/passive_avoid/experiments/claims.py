@@ -46,23 +46,30 @@ def _qualitative(result: SceneResult) -> list[Claim]:
     ours = [_level(result, "obstacle_aware", i) for i in range(3)]
     rows = []
     for i, where in ((0, "toward a lone obstacle"), (1, "between two obstacles")):
-        rows.append(Claim(
-            "qualitative", f"Disturbance {where}: the baseline collides, the obstacle-aware "
-            "controller does not.",
-            f"min distance baseline {base[i].mean:+.3f} m, obstacle-aware {ours[i].mean:+.3f} m",
-            base[i].mean < 0 < ours[i].mean,
-        ))  # fmt: skip
+        rows.append(
+            Claim(
+                "qualitative",
+                f"Disturbance {where}: the baseline collides, the obstacle-aware "
+                "controller does not.",
+                f"min distance baseline {base[i].mean:+.3f} m, "
+                f"obstacle-aware {ours[i].mean:+.3f} m",
+                base[i].mean < 0 < ours[i].mean,
+            )
+        )
     a = result.trajectories["baseline/disturbed"].position[:, 2]
     b = result.trajectories["obstacle_aware/disturbed"].position[:, 2]
     gap = float(np.max(np.linalg.norm(a - b, axis=-1)))
-    rows.append(Claim(
-        "qualitative", "Disturbance away from the obstacle: both controllers give nearly "
-        "identical trajectories.",
-        f"min distance {base[2].mean:+.3f} / {ours[2].mean:+.3f} m; largest separation of the "
-        f"two paths {gap:.3f} m",
-        abs(base[2].mean - ours[2].mean) < 0.1,
-        "criterion: minimum distances within 0.1 m (the authors' own pair differs by 0.04 m)",
-    ))  # fmt: skip
+    rows.append(
+        Claim(
+            "qualitative",
+            "Disturbance away from the obstacle: both controllers give nearly "
+            "identical trajectories.",
+            f"min distance {base[2].mean:+.3f} / {ours[2].mean:+.3f} m; largest separation of the "
+            f"two paths {gap:.3f} m",
+            abs(base[2].mean - ours[2].mean) < 0.1,
+            "criterion: minimum distances within 0.1 m (the authors' own pair differs by 0.04 m)",
+        )
+    )
     return rows
 
 
@@ -81,7 +88,7 @@ def _velocity_noise(result: SceneResult) -> list[Claim]:
             f"{_fmt(base_05)} at 0.5 m/s ({epochs} epochs)",
             base_05.mean < 0,
             _significance(base_05, -1),
-        ),  # fmt: skip
+        ),
         Claim(
             "velocity noise",
             "Obstacle-aware mean minimum distance stays above 0 for every "
@@ -89,13 +96,13 @@ def _velocity_noise(result: SceneResult) -> list[Claim]:
             f"lowest mean {_fmt(worst)} at {worst.level:g} m/s ({epochs} epochs)",
             all(r.mean > 0 for r in ours),
             _significance(worst, +1),
-        ),  # fmt: skip
+        ),
         Claim(
             "velocity noise",
             "Obstacle-aware keeps a larger distance than the baseline even without noise.",
             f"{ours_0.mean:+.3f} m vs {base_0.mean:+.3f} m at 0 m/s",
             ours_0.mean > base_0.mean,
-        ),  # fmt: skip
+        ),
         Claim(
             "velocity noise",
             "(authors' scripts) 80 % of baseline runs collide at 0.5 m/s.",
@@ -103,14 +110,14 @@ def _velocity_noise(result: SceneResult) -> list[Claim]:
             f"{100 * base_05.rate_high:.0f}] (Wilson 95 %)",
             base_05.rate_low <= 0.8 <= base_05.rate_high,
             "holds if 80 % lies in the Wilson interval",
-        ),  # fmt: skip
+        ),
         Claim(
             "velocity noise",
             "(authors' scripts) obstacle-aware runs collide only at 0.9 and 1.0 m/s.",
             "first collisions at "
             + (f"{first_hit:g} m/s" if first_hit is not None else "no level"),
             first_hit is None or first_hit >= 0.9,
-        ),  # fmt: skip
+        ),
     ]
 
 
@@ -124,8 +131,9 @@ def _position_noise(result: SceneResult) -> list[Claim]:
     highest = max(base, key=lambda r: r.mean)
     base_0, ours_0 = _level(result, "baseline", 0.0), _level(result, "obstacle_aware", 0.0)
     noisy = [v for v in levels if v > 0]
-    wider = sum(_level(result, "baseline", v).std > _level(result, "obstacle_aware", v).std
-                for v in noisy)  # fmt: skip
+    wider = sum(
+        _level(result, "baseline", v).std > _level(result, "obstacle_aware", v).std for v in noisy
+    )
     return [
         Claim(
             "position noise",
@@ -133,27 +141,27 @@ def _position_noise(result: SceneResult) -> list[Claim]:
             f"lowest mean below 0.023 m: {_fmt(worst)} at {worst.level:g} m ({epochs} epochs)",
             all(r.mean > 0 for r in ours),
             _significance(worst, +1),
-        ),  # fmt: skip
+        ),
         Claim(
             "position noise",
             "Baseline mean distance is below 0 for every noise level.",
             f"highest mean {_fmt(highest)} at {highest.level:g} m",
             all(r.mean < 0 for r in base),
             _significance(highest, -1),
-        ),  # fmt: skip
+        ),
         Claim(
             "position noise",
             "Without noise the obstacle-aware controller keeps a positive "
             "distance while the baseline already collides.",
             f"{ours_0.mean:+.3f} m vs {base_0.mean:+.3f} m at 0 m",
             ours_0.mean > 0 > base_0.mean,
-        ),  # fmt: skip
+        ),
         Claim(
             "position noise",
             "The baseline's distance varies more (higher variance).",
             f"baseline std larger at {wider} of {len(noisy)} noise levels",
             wider > len(noisy) / 2,
-        ),  # fmt: skip
+        ),
     ]
 
 
@@ -182,13 +190,13 @@ def _discrete_time_1(result: SceneResult) -> list[Claim]:
             f"1 - dt s/m = -1 at 2 m/dt; m/dt is deadbeat (error {k1.error_after_one_step:.1e} "
             "after one step). The apparent stability is an artefact of the trapezoidal "
             "position update.",
-        ),  # fmt: skip
+        ),
         Claim(
             "discrete time 1",
             "Higher damping (2.1, 2.5 m/dt) is unstable with increasing oscillations.",
             ", ".join(f"k = {r.factor:g}: error {r.final_error:.1e} m/s" for r in unstable),
             all(r.behaviour == "diverges" for r in unstable),
-        ),  # fmt: skip
+        ),
     ]
 
 
@@ -198,16 +206,16 @@ def _discrete_time_2(result: SceneResult) -> list[Claim]:
         return f"k = {k:g}: Euler {e.behaviour}, trapezoid {t.behaviour}", e, t
 
     text_05, e05, _ = both(0.5)
-    text_20, e20, t20 = both(2.0)
-    text_21, e21, t21 = both(2.1)
-    text_23, e23, t23 = both(2.3)
+    text_20, e20, _ = both(2.0)
+    text_21, e21, _ = both(2.1)
+    text_23, e23, _ = both(2.3)
     return [
         Claim(
             "discrete time 2",
             "Low damping (0.5 m/dt) drifts and ends in a limit cycle.",
             text_05,
             e05.behaviour.startswith("limit cycle"),
-        ),  # fmt: skip
+        ),
         Claim(
             "discrete time 2",
             "2.0 m/dt converges fast; 2.1 m/dt is visibly stable.",
@@ -216,7 +224,7 @@ def _discrete_time_2(result: SceneResult) -> list[Claim]:
             "holds for neither integrator: with the paper's Euler update both settle on a "
             "bounded limit cycle; with the authors' trapezoid update 2.0 converges but 2.1 "
             "diverges",
-        ),  # fmt: skip
+        ),
         Claim(
             "discrete time 2",
             "2.3 m/dt is unstable.",
@@ -224,7 +232,7 @@ def _discrete_time_2(result: SceneResult) -> list[Claim]:
             e23.behaviour == "diverges",
             "with Euler the capped field keeps the motion bounded (a period-2 oscillation); "
             "with the trapezoid update it diverges",
-        ),  # fmt: skip
+        ),
     ]
 
 
@@ -246,5 +254,11 @@ def check_claims(result: SceneResult) -> list[Claim]:
     try:
         return check(result)
     except KeyError as missing:  # a user's edited copy of a built-in scene
-        return [Claim(result.scene.name, "(claims of the paper)", f"not evaluated: the scene "
-                      f"lacks {missing}", None)]  # fmt: skip
+        return [
+            Claim(
+                result.scene.name,
+                "(claims of the paper)",
+                f"not evaluated: the scene lacks {missing}",
+                None,
+            )
+        ]

@@ -10,10 +10,10 @@ from pathlib import Path
 
 import numpy as np
 
+from ..analysis import non_passive_region
 from ..avoidance import ModulationAvoider
 from ..control import ObstacleAwareController, orthonormal_basis
 from ..obstacles import ObstacleSet
-from ..analysis import non_passive_region
 from .runner import SceneResult
 
 BASELINE = "#D55E00"
@@ -32,8 +32,15 @@ def _pyplot():
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    plt.rcParams.update({"figure.dpi": 110, "savefig.dpi": 150, "font.size": 9,
-                         "axes.spines.top": False, "axes.spines.right": False})  # fmt: skip
+    plt.rcParams.update(
+        {
+            "figure.dpi": 110,
+            "savefig.dpi": 150,
+            "font.size": 9,
+            "axes.spines.top": False,
+            "axes.spines.right": False,
+        }
+    )
     return plt
 
 
@@ -62,11 +69,26 @@ def draw_obstacles(ax, obstacles: ObstacleSet, extent) -> None:
     points = np.stack([X, Y], axis=-1)
     for obstacle in obstacles:
         distance = ObstacleSet([obstacle]).distance(points)[..., 0]
-        ax.contourf(X, Y, distance, levels=[-np.inf, -obstacle.margin], colors=[OBSTACLE],
-                    alpha=0.85, zorder=2)  # fmt: skip
+        ax.contourf(
+            X,
+            Y,
+            distance,
+            levels=[-np.inf, -obstacle.margin],
+            colors=[OBSTACLE],
+            alpha=0.85,
+            zorder=2,
+        )
         if obstacle.margin > 0:
-            ax.contour(X, Y, distance, levels=[0.0], colors=[OBSTACLE], linestyles="--",
-                       linewidths=0.8, zorder=2)  # fmt: skip
+            ax.contour(
+                X,
+                Y,
+                distance,
+                levels=[0.0],
+                colors=[OBSTACLE],
+                linestyles="--",
+                linewidths=0.8,
+                zorder=2,
+            )
 
 
 def draw_field(ax, field, extent, obstacles: ObstacleSet | None) -> None:
@@ -77,8 +99,17 @@ def draw_field(ax, field, extent, obstacles: ObstacleSet | None) -> None:
     if obstacles is not None and len(obstacles):
         inside = obstacles.min_distance(points) < 0
         velocity = np.where(inside[..., None], np.nan, velocity)
-    ax.streamplot(X, Y, velocity[..., 0], velocity[..., 1], color="#BBBBBB", density=1.1,
-                  linewidth=0.6, arrowsize=0.7, zorder=1)  # fmt: skip
+    ax.streamplot(
+        X,
+        Y,
+        velocity[..., 0],
+        velocity[..., 1],
+        color="#BBBBBB",
+        density=1.1,
+        linewidth=0.6,
+        arrowsize=0.7,
+        zorder=1,
+    )
 
 
 def _extent(points: np.ndarray, pad: float) -> tuple[float, float, float, float]:
@@ -100,8 +131,16 @@ def _frame(ax, extent, title):
 def _attractor(ax, scene):
     if scene.dynamics.attractor is not None:
         a = scene.dynamics.attractor
-        ax.plot(a[0], a[1], marker="*", color="black", markersize=12, zorder=6,
-                linestyle="none", label="attractor")  # fmt: skip
+        ax.plot(
+            a[0],
+            a[1],
+            marker="*",
+            color="black",
+            markersize=12,
+            zorder=6,
+            linestyle="none",
+            label="attractor",
+        )
 
 
 def qualitative_figure(result: SceneResult, out: Path) -> list[Path]:
@@ -117,19 +156,36 @@ def qualitative_figure(result: SceneResult, out: Path) -> list[Path]:
     draw_obstacles(ax, obstacles, extent)
     undisturbed = result.trajectories["obstacle_aware/undisturbed"].position
     for i in range(undisturbed.shape[1]):
-        ax.plot(*undisturbed[:, i].T, color=UNDISTURBED, linestyle=":", linewidth=1.4, zorder=3,
-                label="undisturbed" if i == 0 else None)  # fmt: skip
+        ax.plot(
+            *undisturbed[:, i].T,
+            color=UNDISTURBED,
+            linestyle=":",
+            linewidth=1.4,
+            zorder=3,
+            label="undisturbed" if i == 0 else None,
+        )
     for name in ("baseline", "obstacle_aware"):
         path = result.trajectories[f"{name}/disturbed"].position
         for i in range(path.shape[1]):
-            ax.plot(*path[:, i].T, color=COLORS[name], linewidth=1.6, zorder=4,
-                    label=LABELS[name] if i == 0 else None)  # fmt: skip
+            ax.plot(
+                *path[:, i].T,
+                color=COLORS[name],
+                linewidth=1.6,
+                zorder=4,
+                label=LABELS[name] if i == 0 else None,
+            )
     dt = scene.plant.dt
     for d in scene.disturbances:
         at = undisturbed[d.step, d.start]
         arrow = np.array(d.force) * dt / 10.0  # impulse [N s], drawn at 0.1 m per N s
-        ax.annotate("", xy=at + arrow, xytext=at, zorder=5, annotation_clip=False,
-                    arrowprops=dict(arrowstyle="-|>", color=DISTURBANCE, lw=2.0))  # fmt: skip
+        ax.annotate(
+            "",
+            xy=at + arrow,
+            xytext=at,
+            zorder=5,
+            annotation_clip=False,
+            arrowprops=dict(arrowstyle="-|>", color=DISTURBANCE, lw=2.0),
+        )
     ax.plot([], [], color=DISTURBANCE, lw=2, label="disturbance impulse (0.1 m per N s)")
     _attractor(ax, scene)
     _frame(ax, extent, "Qualitative disturbance rejection (dt = 0.01 s)")
@@ -154,8 +210,14 @@ def noise_figure(result: SceneResult, out: Path) -> list[Path]:
     draw_obstacles(ax, obstacles, extent)
     for name, trajectory in result.trajectories.items():
         for i in range(trajectory.position.shape[1]):
-            ax.plot(*trajectory.position[:, i].T, color=COLORS.get(name, "k"), linewidth=0.9,
-                    alpha=0.8, zorder=4, label=LABELS.get(name, name) if i == 0 else None)  # fmt: skip
+            ax.plot(
+                *trajectory.position[:, i].T,
+                color=COLORS.get(name, "k"),
+                linewidth=0.9,
+                alpha=0.8,
+                zorder=4,
+                label=LABELS.get(name, name) if i == 0 else None,
+            )
     _attractor(ax, scene)
     _frame(ax, extent, f"{scene.title}: std {experiment.example_level:g} {experiment.unit}")
     ax.legend(loc="lower left", fontsize=7, framealpha=0.9)
@@ -165,16 +227,33 @@ def noise_figure(result: SceneResult, out: Path) -> list[Path]:
             continue
         level = np.array([r.level for r in rows])
         mean = np.array([r.mean for r in rows])
-        axes[1].fill_between(level, [r.ci_low for r in rows], [r.ci_high for r in rows],
-                             color=COLORS[name], alpha=0.25, linewidth=0)  # fmt: skip
+        axes[1].fill_between(
+            level,
+            [r.ci_low for r in rows],
+            [r.ci_high for r in rows],
+            color=COLORS[name],
+            alpha=0.25,
+            linewidth=0,
+        )
         axes[1].plot(
             level, mean, marker="o", markersize=3.5, color=COLORS[name], label=LABELS[name]
         )
-        axes[2].fill_between(level, [100 * r.rate_low for r in rows],
-                             [100 * r.rate_high for r in rows], color=COLORS[name], alpha=0.2,
-                             linewidth=0)  # fmt: skip
-        axes[2].plot(level, [100 * r.collision_rate for r in rows], marker="o", markersize=3.5,
-                     color=COLORS[name], label=LABELS[name])  # fmt: skip
+        axes[2].fill_between(
+            level,
+            [100 * r.rate_low for r in rows],
+            [100 * r.rate_high for r in rows],
+            color=COLORS[name],
+            alpha=0.2,
+            linewidth=0,
+        )
+        axes[2].plot(
+            level,
+            [100 * r.collision_rate for r in rows],
+            marker="o",
+            markersize=3.5,
+            color=COLORS[name],
+            label=LABELS[name],
+        )
     axes[1].axhline(0.0, color="black", linewidth=0.8)
     axes[1].set_xlabel(f"{experiment.noise} noise std [{experiment.unit}]")
     axes[1].set_ylabel("minimum distance to the surface [m]")
@@ -192,10 +271,12 @@ def gain_figure(result: SceneResult, out: Path) -> list[Path]:
     """fig:discrete_controller_parameters_comparison (and ..._stable)."""
     plt = _pyplot()
     scene = result.scene
-    integrators = sorted({r.integrator for r in result.gains},
-                         key=lambda name: name != scene.plant.integrator)  # fmt: skip
-    fig, axes = plt.subplots(2, len(integrators), figsize=(5.6 * len(integrators), 8.0),
-                             squeeze=False)  # fmt: skip
+    integrators = sorted(
+        {r.integrator for r in result.gains}, key=lambda name: name != scene.plant.integrator
+    )
+    fig, axes = plt.subplots(
+        2, len(integrators), figsize=(5.6 * len(integrators), 8.0), squeeze=False
+    )
     field = scene.dynamics.build(scene.build_obstacles())
     factors = sorted({r.factor for r in result.gains})
     for column, integrator in enumerate(integrators):
@@ -218,8 +299,13 @@ def gain_figure(result: SceneResult, out: Path) -> list[Path]:
                 *path[ok].T, color=color, linewidth=1.2, marker=".", markersize=2.5, label=label
             )
             finite_paths.append(path[ok][: min(len(path), 60)])
-            err.semilogy(np.arange(len(error)), np.maximum(error, 1e-17), color=color, linewidth=1.0,
-                         label=f"s = {factor:g} m/dt")  # fmt: skip
+            err.semilogy(
+                np.arange(len(error)),
+                np.maximum(error, 1e-17),
+                color=color,
+                linewidth=1.0,
+                label=f"s = {factor:g} m/dt",
+            )
         stable = np.concatenate(finite_paths) if finite_paths else np.zeros((1, 2))
         low, high = np.percentile(stable, [1, 99], axis=0)
         pad = 0.15 * np.maximum(high - low, 1.0)
@@ -252,18 +338,29 @@ def passivity_figure(out: Path) -> list[Path]:
     f = np.array([0.6, 0.8])
     xdot = np.array([-0.3, 0.5])
     fig, axes = plt.subplots(1, 2, figsize=(9.5, 4.2))
-    regions = [("D = I (lemma:passivity)", np.eye(2)),
-               ("obstacle-aware D at x = (0.9, 0.3) m", controller.damping(x, xdot, f))]  # fmt: skip
+    regions = [
+        ("D = I (lemma:passivity)", np.eye(2)),
+        ("obstacle-aware D at x = (0.9, 0.3) m", controller.damping(x, xdot, f)),
+    ]
     for ax, (title, damping) in zip(axes, regions, strict=True):
         region = non_passive_region(damping, f)
         grid = np.stack(np.meshgrid(np.linspace(-1.2, 1.6, 300), np.linspace(-1.0, 1.8, 300)), -1)
         inside = region.contains(grid)
-        ax.contourf(grid[..., 0], grid[..., 1], inside, levels=[0.5, 1.5], colors=["#F0E442"],
-                    alpha=0.6)  # fmt: skip
+        ax.contourf(
+            grid[..., 0], grid[..., 1], inside, levels=[0.5, 1.5], colors=["#F0E442"], alpha=0.6
+        )
         boundary = region.boundary()
         ax.plot(*boundary.T, color="black", linewidth=1.2, label="xdot^T D (xdot - f) = 0")
-        ax.add_patch(plt.Circle((0, 0), np.linalg.norm(f), fill=False, linestyle="--",
-                                color=UNDISTURBED, label="|xdot| = |f|"))  # fmt: skip
+        ax.add_patch(
+            plt.Circle(
+                (0, 0),
+                np.linalg.norm(f),
+                fill=False,
+                linestyle="--",
+                color=UNDISTURBED,
+                label="|xdot| = |f|",
+            )
+        )
         ax.annotate("", xy=f, xytext=(0, 0), arrowprops=dict(arrowstyle="-|>", color=OURS, lw=2))
         ax.text(*(f * 1.04), "f", color=OURS)
         ax.plot([], [], color="#F0E442", lw=6, alpha=0.6, label="non-passive region")
@@ -298,11 +395,18 @@ def damping_basis_figure(out: Path) -> list[Path]:
     draw_field(ax, field, extent, obstacles)
     draw_obstacles(ax, obstacles, extent)
     scale = 0.6
-    for vector, color, label in ((diag.velocity_direction, BASELINE, "q_1^f = f / |f|"),
-                                 (q[:, 0], OURS, "q_1^o = n / |n|"),
-                                 (q[:, 1], "#009E73", "q_2^o ∝ q_1^f - p q_1^o")):  # fmt: skip
-        ax.annotate("", xy=x + scale * vector, xytext=x,
-                    arrowprops=dict(arrowstyle="-|>", color=color, lw=2.2), zorder=6)  # fmt: skip
+    for vector, color, label in (
+        (diag.velocity_direction, BASELINE, "q_1^f = f / |f|"),
+        (q[:, 0], OURS, "q_1^o = n / |n|"),
+        (q[:, 1], "#009E73", "q_2^o ∝ q_1^f - p q_1^o"),
+    ):
+        ax.annotate(
+            "",
+            xy=x + scale * vector,
+            xytext=x,
+            arrowprops=dict(arrowstyle="-|>", color=color, lw=2.2),
+            zorder=6,
+        )
         ax.plot([], [], color=color, lw=2.2, label=label)
     angle = np.linspace(0, 2 * np.pi, 100)
     eigenvalues, vectors = np.linalg.eigh(diag.damping)
@@ -313,8 +417,12 @@ def damping_basis_figure(out: Path) -> list[Path]:
         *(x + 0.45 * ellipse).T, color="black", linewidth=0.9, label="D (scaled principal axes)"
     )
     ax.plot(*x, "ko", markersize=4)
-    _frame(ax, extent, f"Damping bases at x = ({x[0]:g}, {x[1]:g}) m, pushed toward the "
-           f"obstacle, w = {float(diag.danger_weight):.2f}")  # fmt: skip
+    _frame(
+        ax,
+        extent,
+        f"Damping bases at x = ({x[0]:g}, {x[1]:g}) m, pushed toward the "
+        f"obstacle, w = {float(diag.danger_weight):.2f}",
+    )
     ax.legend(fontsize=7, loc="lower right", framealpha=0.9)
     return _save(fig, out, "damping_basis")
 

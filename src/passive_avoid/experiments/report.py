@@ -17,14 +17,49 @@ from .runner import SceneResult
 
 #: Columns of ``data/<scene>.csv`` by experiment kind (documented in docs/results.md).
 CSV_COLUMNS = {
-    "disturbance": ["scene", "controller", "condition", "start", "start_label", "epoch", "seed",
-                    "min_distance", "collided", "max_force", "final_distance", "closest_time"],
-    "noise_sweep": ["scene", "controller", "noise", "level", "epoch", "seed", "min_distance",
-                    "collided", "max_force", "final_distance", "closest_time"],
-    "gain_sweep": ["scene", "controller", "integrator", "gain_factor", "s_follow", "s_compliant",
-                   "spectral_radius", "initial_error", "error_after_one_step", "final_error",
-                   "final_apparent_error", "final_distance", "behaviour"],
-}  # fmt: skip
+    "disturbance": [
+        "scene",
+        "controller",
+        "condition",
+        "start",
+        "start_label",
+        "epoch",
+        "seed",
+        "min_distance",
+        "collided",
+        "max_force",
+        "final_distance",
+        "closest_time",
+    ],
+    "noise_sweep": [
+        "scene",
+        "controller",
+        "noise",
+        "level",
+        "epoch",
+        "seed",
+        "min_distance",
+        "collided",
+        "max_force",
+        "final_distance",
+        "closest_time",
+    ],
+    "gain_sweep": [
+        "scene",
+        "controller",
+        "integrator",
+        "gain_factor",
+        "s_follow",
+        "s_compliant",
+        "spectral_radius",
+        "initial_error",
+        "error_after_one_step",
+        "final_error",
+        "final_apparent_error",
+        "final_distance",
+        "behaviour",
+    ],
+}
 
 READINGS_THAT_CHANGE_NUMBERS = [
     "**w_p (narrow-passage weight).** The paper's printed `w_p = min(1, |n|^2 + dGamma^2)` "
@@ -72,8 +107,7 @@ def _holds(value: bool | None) -> str:
 
 
 def _claims_table(claims: list[Claim]) -> list[str]:
-    lines = ["| experiment | paper says | we measure | holds? | note |",
-             "|---|---|---|---|---|"]  # fmt: skip
+    lines = ["| experiment | paper says | we measure | holds? | note |", "|---|---|---|---|---|"]
     for c in claims:
         lines.append(
             f"| {c.experiment} | {c.paper} | {c.measured} | {_holds(c.holds)} | {c.note} |"
@@ -96,9 +130,11 @@ def _sweep_table(result: SceneResult) -> list[str]:
             r = next(
                 x for x in result.levels if x.controller == name and np.isclose(x.level, level)
             )
-            row += (f" {r.mean:+.3f} [{r.ci_low:+.3f}, {r.ci_high:+.3f}] | {r.std:.3f} | "
-                    f"{r.collisions}/{r.n} ({100 * r.collision_rate:.0f} %, "
-                    f"{100 * r.rate_low:.0f}-{100 * r.rate_high:.0f}) |")  # fmt: skip
+            row += (
+                f" {r.mean:+.3f} [{r.ci_low:+.3f}, {r.ci_high:+.3f}] | {r.std:.3f} | "
+                f"{r.collisions}/{r.n} ({100 * r.collision_rate:.0f} %, "
+                f"{100 * r.rate_low:.0f}-{100 * r.rate_high:.0f}) |"
+            )
         lines.append(row)
     return lines
 
@@ -108,8 +144,15 @@ def _disturbance_table(result: SceneResult) -> list[str]:
     labels = result.scene.start.labels or tuple(
         f"start {i}" for i in range(result.scene.start.count)
     )
-    lines = ["| start | " + " | ".join(f"{c.name} {cond}" for c in result.scene.controllers
-                                        for cond in ("disturbed", "undisturbed")) + " |"]  # fmt: skip
+    lines = [
+        "| start | "
+        + " | ".join(
+            f"{c.name} {cond}"
+            for c in result.scene.controllers
+            for cond in ("disturbed", "undisturbed")
+        )
+        + " |"
+    ]
     lines.append("|---|" + "---:|" * (2 * len(result.scene.controllers)))
     for i, label in enumerate(labels):
         cells = []
@@ -122,14 +165,19 @@ def _disturbance_table(result: SceneResult) -> list[str]:
 
 
 def _gain_table(result: SceneResult) -> list[str]:
-    lines = ["| update | s [m/dt] | max abs(1 - dt s/m) | velocity error: start -> 1 step -> end "
-             "[m/s] | error seen in positions, end [m/s] | final distance to attractor [m] | "
-             "behaviour |", "|---|---:|---:|---|---:|---:|---|"]  # fmt: skip
+    lines = [
+        "| update | s [m/dt] | max abs(1 - dt s/m) | velocity error: start -> 1 step -> end "
+        "[m/s] | error seen in positions, end [m/s] | final distance to attractor [m] | "
+        "behaviour |",
+        "|---|---:|---:|---|---:|---:|---|",
+    ]
     for r in result.gains:
         final = "-" if not math.isfinite(r.final_distance) else f"{r.final_distance:.3g}"
-        lines.append(f"| {r.integrator} | {r.factor:g} | {r.spectral_radius:.2f} | "
-                     f"{r.initial_error:.3g} -> {r.error_after_one_step:.3g} -> {r.final_error:.3g} "
-                     f"| {r.final_apparent_error:.3g} | {final} | {r.behaviour} |")  # fmt: skip
+        lines.append(
+            f"| {r.integrator} | {r.factor:g} | {r.spectral_radius:.2f} | "
+            f"{r.initial_error:.3g} -> {r.error_after_one_step:.3g} -> {r.final_error:.3g} "
+            f"| {r.final_apparent_error:.3g} | {final} | {r.behaviour} |"
+        )
     return lines
 
 
@@ -190,13 +238,21 @@ def write_outputs(
     ]
     for result in results:
         scene = result.scene
-        lines += ["", f"## {scene.title}" + (f" ({scene.figure})" if scene.figure else ""), "",
-                  scene.description, ""]  # fmt: skip
+        lines += [
+            "",
+            f"## {scene.title}" + (f" ({scene.figure})" if scene.figure else ""),
+            "",
+            scene.description,
+            "",
+        ]
         kind = scene.experiment.kind
         if kind == "noise_sweep":
-            lines += [f"{result.epochs} epochs per level, seed {result.seed}, both controllers "
-                      "see the same noise sequences. Minimum distance to the margin-inflated "
-                      "surface; a negative value is a collision.", ""]  # fmt: skip
+            lines += [
+                f"{result.epochs} epochs per level, seed {result.seed}, both controllers "
+                "see the same noise sequences. Minimum distance to the margin-inflated "
+                "surface; a negative value is a collision.",
+                "",
+            ]
             lines += _sweep_table(result)
         elif kind == "disturbance":
             lines += ["Minimum distance to the margin-inflated surface [m] per start.", ""]
@@ -209,16 +265,27 @@ def write_outputs(
                 lines.append(f"![{scene.title}](figures/{path.name})")
     analysis = [p for p in figures.get("analysis", []) if p.suffix == ".png"]
     if analysis:
-        lines += ["", "## Analysis figures", "",
-                  "Non-passive region in velocity space (lemma:passivity; an ellipse for a "
-                  "general D) and the damping bases (fig:damping_basis_construction).", ""]  # fmt: skip
+        lines += [
+            "",
+            "## Analysis figures",
+            "",
+            "Non-passive region in velocity space (lemma:passivity; an ellipse for a "
+            "general D) and the damping bases (fig:damping_basis_construction).",
+            "",
+        ]
         lines += [f"![{p.stem}](figures/{p.name})" for p in analysis]
     for section in extra_sections or []:
         lines += ["", section]
     lines += ["", "## Parameters", ""]
     for result in results:
-        lines += [f"### {result.scene.name} ({result.scene.source})", "", "```toml",
-                  result.scene.to_toml().rstrip(), "```", ""]  # fmt: skip
+        lines += [
+            f"### {result.scene.name} ({result.scene.source})",
+            "",
+            "```toml",
+            result.scene.to_toml().rstrip(),
+            "```",
+            "",
+        ]
     report = out / "report.md"
     report.write_text("\n".join(lines) + "\n", encoding="utf-8")
 
@@ -246,6 +313,7 @@ def write_outputs(
     }
     if extra_summary:
         summary.update(extra_summary)
-    (out / "summary.json").write_text(json.dumps(_jsonable(summary), indent=2) + "\n",
-                                      encoding="utf-8")  # fmt: skip
+    (out / "summary.json").write_text(
+        json.dumps(_jsonable(summary), indent=2) + "\n", encoding="utf-8"
+    )
     return report

@@ -117,9 +117,19 @@ def _level_summary(controller: str, level: float, metrics_rows, seed: int) -> Le
     hits = int(np.count_nonzero(collided))
     rate = wilson_interval(hits, len(distances))
     return LevelSummary(
-        controller, float(level), stats.n, stats.mean, stats.std, stats.ci.low, stats.ci.high,
-        hits, hits / max(len(distances), 1), rate.low, rate.high, float(np.mean(forces)),
-    )  # fmt: skip
+        controller,
+        float(level),
+        stats.n,
+        stats.mean,
+        stats.std,
+        stats.ci.low,
+        stats.ci.high,
+        hits,
+        hits / max(len(distances), 1),
+        rate.low,
+        rate.high,
+        float(np.mean(forces)),
+    )
 
 
 def _disturbance(scene: Scene, seed: int, progress: Progress | None) -> SceneResult:
@@ -133,34 +143,71 @@ def _disturbance(scene: Scene, seed: int, progress: Progress | None) -> SceneRes
         Impulse(step, forces[step]) for step in np.unique([d.step for d in scene.disturbances])
     ]
     attractor = _attractor(scene)
-    columns: dict[str, list[Any]] = {k: [] for k in (
-        "scene", "controller", "condition", "start", "start_label", "epoch", "seed",
-        "min_distance", "collided", "max_force", "final_distance", "closest_time")}  # fmt: skip
+    columns: dict[str, list[Any]] = {
+        k: []
+        for k in (
+            "scene",
+            "controller",
+            "condition",
+            "start",
+            "start_label",
+            "epoch",
+            "seed",
+            "min_distance",
+            "collided",
+            "max_force",
+            "final_distance",
+            "closest_time",
+        )
+    }
     levels, trajectories = [], {}
     labels = scene.start.labels or tuple(f"start {i}" for i in range(count))
     for spec in scene.controllers:
         for condition, kicks in (("disturbed", impulses), ("undisturbed", [])):
             obstacles = scene.build_obstacles()
             result = simulate(
-                spec.build(obstacles), scene.dynamics.build(obstacles), scene.build_plant(),
-                starts, velocities, steps=scene.plant.steps, obstacles=obstacles,
-                impulses=kicks, seed=seed, progress=_ticker(progress),
-            )  # fmt: skip
+                spec.build(obstacles),
+                scene.dynamics.build(obstacles),
+                scene.build_plant(),
+                starts,
+                velocities,
+                steps=scene.plant.steps,
+                obstacles=obstacles,
+                impulses=kicks,
+                seed=seed,
+                progress=_ticker(progress),
+            )
             trajectories[f"{spec.name}/{condition}"] = result
             metrics = run_metrics(result, attractor)
             for i in range(count):
                 for key, value in (
-                    ("scene", scene.name), ("controller", spec.name), ("condition", condition),
-                    ("start", i), ("start_label", labels[i]), ("epoch", 0), ("seed", seed),
-                    ("min_distance", metrics.min_distance[i]), ("collided", metrics.collided[i]),
-                    ("max_force", metrics.max_force[i]), ("final_distance", metrics.final_distance[i]),
+                    ("scene", scene.name),
+                    ("controller", spec.name),
+                    ("condition", condition),
+                    ("start", i),
+                    ("start_label", labels[i]),
+                    ("epoch", 0),
+                    ("seed", seed),
+                    ("min_distance", metrics.min_distance[i]),
+                    ("collided", metrics.collided[i]),
+                    ("max_force", metrics.max_force[i]),
+                    ("final_distance", metrics.final_distance[i]),
                     ("closest_time", metrics.closest_time[i]),
-                ):  # fmt: skip
+                ):
                     columns[key].append(value)
                 if condition == "disturbed":
-                    levels.append(_level_summary(
-                        spec.name, i, ([metrics.min_distance[i]], [metrics.collided[i]],
-                                       [metrics.max_force[i]]), seed))  # fmt: skip
+                    levels.append(
+                        _level_summary(
+                            spec.name,
+                            i,
+                            (
+                                [metrics.min_distance[i]],
+                                [metrics.collided[i]],
+                                [metrics.max_force[i]],
+                            ),
+                            seed,
+                        )
+                    )
     return SceneResult(scene, RunTable(columns), levels, [], trajectories, 1, seed, 0.0)
 
 
@@ -181,25 +228,47 @@ def _noise_sweep(scene: Scene, epochs: int, seed: int, progress: Progress | None
     for spec in scene.controllers:
         obstacles = scene.build_obstacles()
         result = simulate(
-            spec.build(obstacles), scene.dynamics.build(obstacles), scene.build_plant(), x0, v0,
-            steps=scene.plant.steps, obstacles=obstacles, seed=seed, store_states=keep,
-            progress=_ticker(progress), **noise,
-        )  # fmt: skip
+            spec.build(obstacles),
+            scene.dynamics.build(obstacles),
+            scene.build_plant(),
+            x0,
+            v0,
+            steps=scene.plant.steps,
+            obstacles=obstacles,
+            seed=seed,
+            store_states=keep,
+            progress=_ticker(progress),
+            **noise,
+        )
         trajectories[spec.name] = result
         metrics = run_metrics(result, attractor)
-        tables.append(RunTable({
-            "scene": np.full(runs, scene.name), "controller": np.full(runs, spec.name),
-            "noise": np.full(runs, experiment.noise), "level": level_of_run,
-            "epoch": epoch_of_run, "seed": np.full(runs, seed),
-            "min_distance": metrics.min_distance, "collided": metrics.collided,
-            "max_force": metrics.max_force, "final_distance": metrics.final_distance,
-            "closest_time": metrics.closest_time,
-        }))  # fmt: skip
+        tables.append(
+            RunTable(
+                {
+                    "scene": np.full(runs, scene.name),
+                    "controller": np.full(runs, spec.name),
+                    "noise": np.full(runs, experiment.noise),
+                    "level": level_of_run,
+                    "epoch": epoch_of_run,
+                    "seed": np.full(runs, seed),
+                    "min_distance": metrics.min_distance,
+                    "collided": metrics.collided,
+                    "max_force": metrics.max_force,
+                    "final_distance": metrics.final_distance,
+                    "closest_time": metrics.closest_time,
+                }
+            )
+        )
         for index, level in enumerate(levels_array):
             rows = slice(index * epochs, (index + 1) * epochs)
-            summaries.append(_level_summary(
-                spec.name, level, (metrics.min_distance[rows], metrics.collided[rows],
-                                   metrics.max_force[rows]), seed + index))  # fmt: skip
+            summaries.append(
+                _level_summary(
+                    spec.name,
+                    level,
+                    (metrics.min_distance[rows], metrics.collided[rows], metrics.max_force[rows]),
+                    seed + index,
+                )
+            )
     return SceneResult(
         scene, RunTable.concat(tables), summaries, [], trajectories, epochs, seed, 0.0
     )
@@ -254,10 +323,24 @@ def _gain_sweep(scene: Scene, seed: int, progress: Progress | None) -> SceneResu
     attractor = _attractor(scene)
     has_attractor = isinstance(field, LinearAttractor | RotatedLinear | ModulationAvoider)
     gains, trajectories = [], {}
-    columns: dict[str, list[Any]] = {k: [] for k in (
-        "scene", "controller", "integrator", "gain_factor", "s_follow", "s_compliant",
-        "spectral_radius", "initial_error", "error_after_one_step", "final_error",
-        "final_apparent_error", "final_distance", "behaviour")}  # fmt: skip
+    columns: dict[str, list[Any]] = {
+        k: []
+        for k in (
+            "scene",
+            "controller",
+            "integrator",
+            "gain_factor",
+            "s_follow",
+            "s_compliant",
+            "spectral_radius",
+            "initial_error",
+            "error_after_one_step",
+            "final_error",
+            "final_apparent_error",
+            "final_distance",
+            "behaviour",
+        )
+    }
     for integrator in experiment.integrators or (scene.plant.integrator,):
         plant = PointMass(scene.plant.mass, scene.plant.dt, integrator)
         scale = plant.smallest_mass / plant.dt
@@ -266,19 +349,39 @@ def _gain_sweep(scene: Scene, seed: int, progress: Progress | None) -> SceneResu
             s_c = experiment.compliant_factor * factor * scale
             controller = VelocityPreservingController(s_f, s_c)
             with np.errstate(all="ignore"):
-                result = simulate(controller, field, plant, start, v0, steps=scene.plant.steps,
-                                  allow_unstable=True, seed=seed, progress=_ticker(progress))  # fmt: skip
+                result = simulate(
+                    controller,
+                    field,
+                    plant,
+                    start,
+                    v0,
+                    steps=scene.plant.steps,
+                    allow_unstable=True,
+                    seed=seed,
+                    progress=_ticker(progress),
+                )
             trajectories[f"{integrator}/k={factor:g}"] = result
             error, apparent = _errors(field, result)
             with np.errstate(all="ignore"):
-                final = (float(np.linalg.norm(result.final_position[0] - attractor))
-                         if attractor is not None else float("nan"))  # fmt: skip
+                final = (
+                    float(np.linalg.norm(result.final_position[0] - attractor))
+                    if attractor is not None
+                    else float("nan")
+                )
             radius = max(abs(1 - plant.dt * s / plant.smallest_mass) for s in (s_f, s_c))
             run = GainRun(
-                integrator, float(factor), s_f, s_c, radius, float(error[0]), float(error[1]),
-                float(error[-1]), float(apparent[-1]), final,
+                integrator,
+                float(factor),
+                s_f,
+                s_c,
+                radius,
+                float(error[0]),
+                float(error[1]),
+                float(error[-1]),
+                float(apparent[-1]),
+                final,
                 _behaviour(error, final, has_attractor),
-            )  # fmt: skip
+            )
             gains.append(run)
             for key, value in zip(columns, (scene.name, "baseline", *run), strict=True):
                 columns[key].append(value)

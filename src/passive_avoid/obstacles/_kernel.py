@@ -85,15 +85,32 @@ def evaluate_obstacle(x, kind, center, rotation, reference, shape, scaling, work
 
 @batch_kernel
 def evaluate_obstacles(
-    points, kinds, centers, rotations, references, shapes, scalings,
-    gamma, normal, ref_dir, distance,
-):  # fmt: skip
+    points,
+    kinds,
+    centers,
+    rotations,
+    references,
+    shapes,
+    scalings,
+    gamma,
+    normal,
+    ref_dir,
+    distance,
+):
     """Fill ``gamma (M, K)``, ``normal (M, K, N)``, ``ref_dir (M, K, N)``, ``distance``."""
     m, n = points.shape
     work = np.empty((m, WORK_ROWS, n))
     for p in prange(m):
         for k in range(kinds.shape[0]):
             gamma[p, k], distance[p, k] = evaluate_obstacle(
-                points[p], kinds[k], centers[k], rotations[k], references[k], shapes[k],
-                scalings[k], work[p], normal[p, k], ref_dir[p, k],
-            )  # fmt: skip
+                points[p],
+                kinds[k],
+                centers[k],
+                rotations[k],
+                references[k],
+                shapes[k],
+                scalings[k],
+                work[p],
+                normal[p, k],
+                ref_dir[p, k],
+            )

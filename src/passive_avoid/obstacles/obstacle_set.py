@@ -114,9 +114,19 @@ class ObstacleSet:
         distance = np.empty((m, k))
         if k and m:
             evaluate_obstacles(
-                m, xs, self._kinds, self._centers, self._rotations, self._references,
-                self._shapes, self._scalings, gamma, normal, ref_dir, distance,
-            )  # fmt: skip
+                m,
+                xs,
+                self._kinds,
+                self._centers,
+                self._rotations,
+                self._references,
+                self._shapes,
+                self._scalings,
+                gamma,
+                normal,
+                ref_dir,
+                distance,
+            )
         return ObstacleGeometry(
             gamma.reshape(*batch, k),
             normal.reshape(*batch, k, n),

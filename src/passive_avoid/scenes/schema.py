@@ -57,8 +57,16 @@ class _Table:
             return default
         return self.data[key]
 
-    def number(self, key: str, default: Any = ..., *, positive=False, nonnegative=False,
-               above: float | None = None, integer=False) -> Any:  # fmt: skip
+    def number(
+        self,
+        key: str,
+        default: Any = ...,
+        *,
+        positive=False,
+        nonnegative=False,
+        above: float | None = None,
+        integer=False,
+    ) -> Any:
         value = self.raw(key, default)
         if value is None:
             return None
@@ -228,9 +236,12 @@ class DynamicsSpec:
             base = avoidance.ConstantVelocity(self.velocity)
         else:
             base = avoidance.RotatedLinear(
-                self.attractor, np.deg2rad(self.angle_deg), self.gain, self.speed,
+                self.attractor,
+                np.deg2rad(self.angle_deg),
+                self.gain,
+                self.speed,
                 self.radius,
-            )  # fmt: skip
+            )
         if self.modulate and len(obstacle_set):
             return avoidance.ModulationAvoider(base, obstacle_set, tail_effect=self.tail_effect)
         return base
@@ -315,15 +326,22 @@ class ObstacleSpec:
         elif self.quaternion is not None:
             rotation = np.array(self.quaternion)
         common: dict[str, Any] = dict(
-            rotation=rotation, margin=self.margin, distance_scaling=self.distance_scaling,
+            rotation=rotation,
+            margin=self.margin,
+            distance_scaling=self.distance_scaling,
             linear_velocity=self.linear_velocity,
-            angular_velocity=None if self.angular_velocity is None else np.array(self.angular_velocity),
-        )  # fmt: skip
+            angular_velocity=None
+            if self.angular_velocity is None
+            else np.array(self.angular_velocity),
+        )
         if self.type == "cuboid":
             return obstacles.Cuboid(
-                self.center, self.axes_lengths, distance=self.distance or "euclidean",
-                reference_point=self.reference_point, **common,
-            )  # fmt: skip
+                self.center,
+                self.axes_lengths,
+                distance=self.distance or "euclidean",
+                reference_point=self.reference_point,
+                **common,
+            )
         if self.type == "ellipsoid":
             return obstacles.Ellipsoid(
                 self.center, self.semi_axes, reference_point=self.reference_point, **common
@@ -384,13 +402,20 @@ class ControllerSpec:
     def build(self, obstacle_set: obstacles.ObstacleSet) -> control.DampingController:
         if self.type == "velocity_preserving":
             return control.VelocityPreservingController(
-                self.s_follow, self.s_compliant, speed_critical=self.speed_critical,
+                self.s_follow,
+                self.s_compliant,
+                speed_critical=self.speed_critical,
                 max_force=self.max_force,
-            )  # fmt: skip
+            )
         return control.ObstacleAwareController(
-            obstacle_set, self.s_obstacle, self.s_follow, self.s_compliant,
-            self.gamma_critical, speed_critical=self.speed_critical, max_force=self.max_force,
-        )  # fmt: skip
+            obstacle_set,
+            self.s_obstacle,
+            self.s_follow,
+            self.s_compliant,
+            self.gamma_critical,
+            speed_critical=self.speed_critical,
+            max_force=self.max_force,
+        )
 
     def to_dict(self) -> dict[str, Any]:
         data = _clean({k: v for k, v in self.__dict__.items() if k != "name"})
@@ -615,7 +640,7 @@ class Scene:
         disturbances = tuple(
             DisturbanceSpec.parse(
                 _Table(d, f"disturbances[{i}]", source), dimension, start.count, plant.steps
-            )  # fmt: skip
+            )
             for i, d in enumerate(raw_disturbances)
         )
         reference = top.raw("reference", {})
