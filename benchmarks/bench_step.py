@@ -34,18 +34,21 @@ def timings(function, repeats: int) -> np.ndarray:
 
 
 def full_step(obstacles, base, dt, *, start, strict: bool = True):
-    ds = pa.ModulationAvoider(base, obstacles)
+    """One control step at the states of a recorded trajectory, cycled (so that the
+    timings cover the approach, the pass between obstacles and the arrival)."""
+    ds = pa.ModulationAvoider(base, obstacles, strict=strict)
     controller = pa.ObstacleAwareController(obstacles, 0.9 / dt, 0.8 / dt, 0.1 / dt, strict=strict)
     plant = pa.PointMass(1.0, dt)
-    state = {"x": np.array(start, dtype=float), "v": np.zeros(len(start))}
+    run = pa.simulate(controller, ds, plant, np.array(start, dtype=float), steps=400)
+    states = [(run.position[t, 0].copy(), run.velocity[t, 0].copy()) for t in range(400)]
+    index = [0]
 
     def step():
-        x, v = state["x"], state["v"]
+        x, v = states[index[0]]
+        index[0] = (index[0] + 1) % len(states)
         f = ds(x)
         tau = controller.force(x, v, f)
-        state["x"], state["v"] = plant.step(x, v, tau)
-        if not np.all(np.abs(state["x"]) < 10):  # keep the agent in the scene
-            state["x"], state["v"] = np.array(start, dtype=float), np.zeros(len(start))
+        return plant.step(x, v, tau)
 
     return step
 
@@ -62,6 +65,40 @@ def batched_throughput(obstacles, base, dt, agents: int, steps: int) -> float:
         controller, ds, plant, x0, steps=steps, velocity_noise=0.1, seed=0, store_states=False
     )
     return agents * steps / (time.perf_counter() - start)
+
+
+_FIRST_CALL = """
+import time
+start = time.perf_counter()
+import numpy as np
+import passive_avoid as pa
+from scenes import velocity_noise_scene
+obstacles, base, dt = velocity_noise_scene()
+ds = pa.ModulationAvoider(base, obstacles)
+controller = pa.ObstacleAwareController(obstacles, 45.0, 40.0, 5.0)
+x, v = np.array([-2.5, 1.0]), np.zeros(2)
+f = ds(x)
+pa.PointMass(1.0, dt).step(x, v, controller.force(x, v, f))
+print(time.perf_counter() - start)
+"""
+
+
+def first_call_seconds(cache_dir: str | None) -> float:
+    """Wall time of import + the first control step in a fresh process."""
+    import subprocess
+
+    env = dict(os.environ)
+    if cache_dir is not None:
+        env["NUMBA_CACHE_DIR"] = cache_dir
+    done = subprocess.run(
+        [sys.executable, "-c", _FIRST_CALL],
+        env=env,
+        check=True,
+        capture_output=True,
+        text=True,
+        cwd=os.path.dirname(__file__),
+    )
+    return float(done.stdout.strip().splitlines()[-1])
 
 
 def row(name: str, samples: np.ndarray, target: str) -> str:
@@ -123,10 +160,22 @@ def main() -> None:
 
     agents = 10_000
     steps = 50 if args.quick else 200
-    rate = batched_throughput(two, two_base, dt2, agents, steps)
+    rate = float(
+        np.median([batched_throughput(two, two_base, dt2, agents, steps) for _ in range(3)])
+    )
     print(
         f"\nbatched, {agents} agents, two boxes (simulate, velocity noise): "
         f"{rate:.3g} agent-steps/s (target >= 5e6)"
+    )
+
+    import tempfile
+
+    with tempfile.TemporaryDirectory() as cold:
+        compile_s = first_call_seconds(cold)
+        cached_s = first_call_seconds(cold)
+    print(
+        f"\nimport + first control step in a new process: {compile_s:.1f} s with an empty "
+        f"numba cache (compiles the kernels it needs), {cached_s:.2f} s once cached"
     )
 
     print("\nScaling with the number of obstacles K (3-D, full step, median us):")

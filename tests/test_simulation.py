@@ -155,3 +155,21 @@ def test_states_of_selected_agents_only():
     np.testing.assert_array_equal(some.force, full.force[:, [2, 0]])
     with pytest.raises(InvalidParameterError, match="store_states"):
         pa.simulate(controller, ds, plant, starts, steps=2, store_states=[3])
+
+
+def test_fused_closed_loop_equals_the_stage_by_stage_loop():
+    """The one-kernel closed loop and the general loop (separate kernels) agree."""
+    obstacles, ds, starts, kicks = qualitative_scene()
+    plant = pa.PointMass(1.0, 0.01)
+    kwargs = dict(steps=120, impulses=[kicks], velocity_noise=[0.0, 0.3, 0.6],
+                  position_noise=0.002, measurement_noise=0.05, seed=3)  # fmt: skip
+    for make in (
+        lambda g: pa.ObstacleAwareController(obstacles, 200, 100, 20, gravity_compensation=g),
+        lambda g: pa.VelocityPreservingController(100, 20, gravity_compensation=g),
+    ):
+        fused = pa.simulate(make(None), ds, plant, starts, **kwargs)
+        general = pa.simulate(make(lambda x: np.zeros_like(x)), ds, plant, starts, **kwargs)
+        np.testing.assert_allclose(fused.position, general.position, atol=1e-12)
+        np.testing.assert_allclose(fused.force, general.force, atol=1e-9)
+        np.testing.assert_allclose(fused.distance, general.distance, atol=1e-12)
+        np.testing.assert_allclose(fused.force_norm, general.force_norm, atol=1e-9)

@@ -20,12 +20,40 @@ import numba
 #: Batches at least this large use the multi-threaded variant.
 PARALLEL_THRESHOLD = 512
 
+#: Chunks a thread takes at a time in the parallel variant (dynamic scheduling).
+DYNAMIC_CHUNKS = 2
+
+#: Points per work chunk: scratch memory is allocated once per chunk, not per point.
+CHUNK = 128
+
+#: Largest accepted magnitude of any input coordinate [m, m/s, N]: beyond it squares
+#: overflow float64 inside norms; no robot workspace comes near it.
+MAX_MAGNITUDE = 1e150
+
 prange = numba.prange
 
 
 def jit(function: Callable[..., Any]) -> Callable[..., Any]:
     """Compile a per-point helper; it is inlined into the batch kernels that call it."""
     return numba.njit(cache=True, inline="always", error_model="numpy")(function)
+
+
+@jit
+def chunks(count):
+    """Number of :data:`CHUNK`-sized chunks covering ``count`` points."""
+    return (count + CHUNK - 1) // CHUNK
+
+
+@jit
+def first_bad(array):
+    """For a 2-D ``array``: flat index of the first entry that is NaN, infinite or larger than
+    :data:`MAX_MAGNITUDE` in magnitude, or -1 (a cheap scan done inside the kernels)."""
+    m, n = array.shape
+    for p in range(m):
+        for i in range(n):
+            if not abs(array[p, i]) <= MAX_MAGNITUDE:
+                return p * n + i
+    return -1
 
 
 def _renamed(function: Callable[..., Any], suffix: str) -> Callable[..., Any]:
@@ -56,8 +84,12 @@ class BatchKernel:
         )
 
     def __call__(self, count: int, *args: Any) -> Any:
-        kernel = self.parallel if count >= PARALLEL_THRESHOLD else self.serial
-        return kernel(*args)
+        if count < PARALLEL_THRESHOLD:
+            return self.serial(*args)
+        # hand out work dynamically, a few chunks at a time: on shared (virtual) cores a
+        # static split makes every step wait for the slowest thread
+        with numba.parallel_chunksize(DYNAMIC_CHUNKS):
+            return self.parallel(*args)
 
 
 def batch_kernel(function: Callable[..., Any]) -> BatchKernel:

@@ -13,16 +13,15 @@ from typing import Any
 
 import numpy as np
 
+from ._jit import MAX_MAGNITUDE, first_bad
 from .exceptions import InvalidParameterError, NonFiniteError, ShapeError
 
-#: Largest accepted coordinate magnitude [m or m/s or N]. Beyond it squares overflow the
-#: float64 range inside norms; no robot workspace comes near it.
-MAX_MAGNITUDE = 1e150
+_FLOAT64 = np.dtype(np.float64)
 
 
 def as_float_array(value: Any, name: str) -> np.ndarray:
     """``value`` as a float64 array; raise :class:`ShapeError` for non-numeric input."""
-    if isinstance(value, np.ndarray) and value.dtype == np.float64:
+    if type(value) is np.ndarray and value.dtype is _FLOAT64:
         return value
     try:
         array = np.asarray(value, dtype=np.float64)
@@ -39,29 +38,54 @@ def check_finite(array: np.ndarray, name: str) -> None:
     """Raise :class:`NonFiniteError` if ``array`` holds NaN, inf or absurdly large values."""
     if array.size == 0:
         return
-    flat_values = array.reshape(-1)
-    # One BLAS call: the sum of squares is finite and <= MAX^2 only if every entry is.
-    with np.errstate(over="ignore", invalid="ignore"):
-        if float(np.dot(flat_values, flat_values)) <= MAX_MAGNITUDE**2:
-            return
+    values = np.ascontiguousarray(array, dtype=np.float64)
+    if first_bad(values.reshape(1, -1)) < 0:
+        return
+    flat_values = values.reshape(-1)
     bad = int(np.count_nonzero(~np.isfinite(flat_values)))
     if bad:
         raise NonFiniteError(f"{name}: {bad} of {array.size} values are NaN or infinite")
     peak = float(np.max(np.abs(flat_values)))
-    if peak > MAX_MAGNITUDE:
-        raise NonFiniteError(
-            f"{name}: values up to {peak:.3g} exceed the supported magnitude {MAX_MAGNITUDE:.0e}"
-        )
+    raise NonFiniteError(
+        f"{name}: values up to {peak:.3g} exceed the supported magnitude {MAX_MAGNITUDE:.0e}"
+    )
 
 
 def as_points(value: Any, name: str, dimension: int, *, check: bool = True) -> np.ndarray:
     """Validate a batch of N-D vectors of shape ``(..., dimension)``."""
-    array = as_float_array(value, name)
+    array = value if type(value) is np.ndarray and value.dtype is _FLOAT64 else None
+    if array is None:
+        array = as_float_array(value, name)
     if array.ndim == 0 or array.shape[-1] != dimension:
         raise ShapeError(f"{name}: expected shape (..., {dimension}), got {tuple(array.shape)}")
     if check:
         check_finite(array, name)
     return array
+
+
+def as_rows(value: Any, name: str, dimension: int) -> np.ndarray:
+    """A batch of ``dimension``-vectors as a C-contiguous float64 ``(M, N)`` array.
+
+    The fast path (the torque-loop case: a contiguous float64 array of shape ``(N,)`` or
+    ``(M, N)``) costs one view; anything else goes through :func:`as_points`. No NaN scan
+    (the kernels do it).
+    """
+    if type(value) is np.ndarray and value.dtype is _FLOAT64 and value.flags.c_contiguous:
+        if value.ndim == 1 and value.shape[0] == dimension:
+            return value[None]
+        if value.ndim == 2 and value.shape[1] == dimension:
+            return value
+    return flat(as_points(value, name, dimension, check=False))
+
+
+def restore(out: np.ndarray, like: Any) -> np.ndarray:
+    """``out (M, N)`` in the batch shape of the input ``like`` (a view)."""
+    shape = like.shape if type(like) is np.ndarray else np.shape(like)
+    if len(shape) == 1:
+        return out[0]
+    if len(shape) == 2:
+        return out
+    return out.reshape(shape)
 
 
 def as_vector(value: Any, name: str, dimension: int | None = None) -> np.ndarray:
@@ -111,16 +135,27 @@ def as_scalar(
 
 def broadcast_batch(arrays: Sequence[np.ndarray], names: Sequence[str]) -> tuple[int, ...]:
     """The common batch shape of several ``(..., N)`` arrays (no broadcasting)."""
-    batch = arrays[0].shape[:-1]
+    shape = arrays[0].shape
     for array, name in zip(arrays[1:], names[1:], strict=True):
-        if array.shape[:-1] != batch:
+        if array.shape != shape:
+            batch = shape[:-1]
             raise ShapeError(
                 f"{name}: batch shape {tuple(array.shape[:-1])} does not match "
                 f"{names[0]}'s {tuple(batch)}"
             )
-    return batch
+    return shape[:-1]
 
 
 def flat(array: np.ndarray) -> np.ndarray:
     """``array`` reshaped to 2-D ``(M, N)``, C-contiguous (no copy when possible)."""
-    return np.ascontiguousarray(array.reshape(-1, array.shape[-1]))
+    if array.ndim != 2:
+        array = array.reshape(-1, array.shape[-1])
+    return array if array.flags.c_contiguous else np.ascontiguousarray(array)
+
+
+def same_shapes(arrays: Sequence[np.ndarray], names: Sequence[str]) -> None:
+    """Raise :class:`ShapeError` unless all ``arrays`` have the shape of the first."""
+    shape = arrays[0].shape
+    if all(a.shape == shape for a in arrays[1:]):
+        return
+    broadcast_batch(arrays, names)

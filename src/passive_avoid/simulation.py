@@ -13,9 +13,12 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
+from ._closed_loop_kernel import closed_loop_step
 from ._validation import as_float_array, as_points, check_finite
 from .analysis.discrete import check_discrete_stability
 from .avoidance import ModulationAvoider, as_velocity_field
+from .avoidance._base_kernel import GIVEN
+from .avoidance.base import CompiledField
 from .control import DampingController, ObstacleAwareController
 from .exceptions import InvalidParameterError, ShapeError
 from .obstacles import ObstacleSet
@@ -86,8 +89,115 @@ def _impulse_table(impulses: Sequence[Impulse], steps: int, batch: int, dim: int
             )
         force = as_points(impulse.force, f"impulses[{index}].force", dim)
         force = np.broadcast_to(force, (batch, dim))
-        table[step] = table.get(step, 0.0) + force
+        table[step] = np.ascontiguousarray(table.get(step, 0.0) + force)
     return table
+
+
+def _shared_obstacles(field, controller, recorded) -> ObstacleSet | bool | None:
+    """The one obstacle set used by the avoidance, the controller and the recording, or
+    ``None`` if none uses any, or ``False`` if they use different sets."""
+    sets = []
+    if isinstance(field, ModulationAvoider):
+        sets.append(field.obstacles)
+    if isinstance(controller, ObstacleAwareController):
+        sets.append(controller.obstacles)
+    if recorded is not None:
+        sets.append(recorded)
+    if not sets:
+        return None
+    return sets[0] if all(s is sets[0] for s in sets) else False
+
+
+def _run_fused(controller, field, plant, obstacle_set, x, v, steps, sigma_v, sigma_x, sigma_m,
+               kicks, rng, keep, storing, positions, velocities, desired, forces, force_norm,
+               gamma, distance, moving_sets, progress):  # fmt: skip
+    """The loop of :func:`simulate` on :func:`closed_loop_step` (one kernel per step)."""
+    batch, dim = x.shape
+    if obstacle_set is None:
+        kinds, params = np.zeros(0, dtype=np.int64), np.zeros((0, 1))
+        moving = False
+    else:
+        kinds, params = obstacle_set.kernel_arrays
+        moving = obstacle_set.is_moving
+    modulate = isinstance(field, ModulationAvoider)
+    aware = isinstance(controller, ObstacleAwareController)
+    base = field.base if modulate else field
+    compiled = isinstance(base, CompiledField)
+    base_kind = base.kernel_kind if compiled else GIVEN
+    base_params = base.kernel_params if compiled else np.zeros(1)
+    tail = field.tail_effect if modulate else False
+    empty = np.zeros((0, dim))
+    no_levels = np.zeros(0)
+    inverse = plant._inverse(dim)
+    f_t, force_t, total = (np.empty((batch, dim)) for _ in range(3))
+    x_next, v_next = np.empty_like(x), np.empty_like(v)
+    for t in range(steps):
+        if storing:
+            positions[t], velocities[t] = x[keep], v[keep]
+        given = empty if compiled else np.ascontiguousarray(base.evaluate(x), dtype=np.float64)
+        seen = v if sigma_m is None else v + sigma_m * rng.standard_normal(x.shape)
+        noise_v = empty if sigma_v is None else rng.standard_normal(x.shape)
+        noise_x = empty if sigma_x is None else rng.standard_normal(x.shape)
+        closed_loop_step(
+            batch, x, v, seen, kinds, params, modulate, aware, moving, base_kind, base_params,
+            given, tail, controller._params, kicks.get(t, empty), noise_v,
+            no_levels if sigma_v is None else sigma_v[:, 0], noise_x,
+            no_levels if sigma_x is None else sigma_x[:, 0], inverse, plant.dt,
+            plant._scheme, f_t, force_t, total, force_norm[t], gamma[t], distance[t],
+            x_next, v_next,
+        )  # fmt: skip
+        if obstacle_set is None or not len(obstacle_set):
+            gamma[t], distance[t] = np.inf, np.inf
+        if storing:
+            desired[t], forces[t] = f_t[keep], force_t[keep]
+        x, x_next = x_next, x
+        v, v_next = v_next, v
+        for moving_set in moving_sets.values():
+            moving_set.step(plant.dt)
+        if progress is not None:
+            progress(t + 1, steps)
+    return x, v
+
+
+def _run_general(controller, field, plant, obstacles, shared, x, v, steps, sigma_v, sigma_x,
+                 sigma_m, kicks, rng, keep, storing, positions, velocities, desired, forces,
+                 force_norm, gamma, distance, moving_sets, progress):  # fmt: skip
+    """The loop of :func:`simulate` for any combination (separate kernels per stage)."""
+
+    def measure(t, geometry):
+        if obstacles is None or len(obstacles) == 0:
+            return
+        if geometry is None:
+            geometry = obstacles._evaluate(x)
+        gamma[t] = np.min(geometry.gamma, axis=-1)
+        distance[t] = np.min(geometry.distance, axis=-1)
+
+    for t in range(steps):
+        geometry = controller.obstacles._evaluate(x) if shared else None
+        measure(t, geometry)
+        if storing:
+            positions[t], velocities[t] = x[keep], v[keep]
+        if isinstance(field, ModulationAvoider):
+            f = field.evaluate(x, geometry)
+        else:
+            f = np.asarray(field.evaluate(x), dtype=np.float64)
+        seen = v if sigma_m is None else v + sigma_m * rng.standard_normal(x.shape)
+        force = controller._force(x, seen, np.ascontiguousarray(f), geometry)
+        if storing:
+            desired[t], forces[t] = f[keep], force[keep]
+        force_norm[t] = np.sqrt(np.einsum("ij,ij->i", force, force))
+        if t in kicks:
+            force = force + kicks[t]
+        if sigma_v is not None:
+            v = v + sigma_v * rng.standard_normal(x.shape)
+        if sigma_x is not None:
+            x = x + sigma_x * rng.standard_normal(x.shape)
+        x, v = plant.step(x, v, force, check=False)
+        for moving_set in moving_sets.values():
+            moving_set.step(plant.dt)
+        if progress is not None:
+            progress(t + 1, steps)
+    return x, v
 
 
 def simulate(
@@ -203,40 +313,26 @@ def simulate(
     gamma = np.full((steps + 1, batch), np.inf)
     distance = np.full((steps + 1, batch), np.inf)
 
-    def measure(t, geometry):
-        if obstacles is None or len(obstacles) == 0:
-            return
-        if geometry is None:
-            geometry = obstacles._evaluate(x)
-        gamma[t] = np.min(geometry.gamma, axis=-1)
-        distance[t] = np.min(geometry.distance, axis=-1)
-
-    for t in range(steps):
-        geometry = controller.obstacles._evaluate(x) if shared else None
-        measure(t, geometry)
-        if storing:
-            positions[t], velocities[t] = x[keep], v[keep]
-        if isinstance(field, ModulationAvoider):
-            f = field.evaluate(x, geometry)
-        else:
-            f = np.asarray(field.evaluate(x), dtype=np.float64)
-        seen = v if sigma_m is None else v + sigma_m * rng.standard_normal(x.shape)
-        force = controller._force(x, seen, np.ascontiguousarray(f), geometry)
-        if storing:
-            desired[t], forces[t] = f[keep], force[keep]
-        force_norm[t] = np.sqrt(np.einsum("ij,ij->i", force, force))
-        if t in kicks:
-            force = force + kicks[t]
-        if sigma_v is not None:
-            v = v + sigma_v * rng.standard_normal(x.shape)
-        if sigma_x is not None:
-            x = x + sigma_x * rng.standard_normal(x.shape)
-        x, v = plant.step(x, v, force, check=False)
-        for moving in moving_sets.values():
-            moving.step(plant.dt)
-        if progress is not None:
-            progress(t + 1, steps)
-    measure(steps, None)
+    shared_set = _shared_obstacles(field, controller, obstacles)
+    fused = shared_set is not False and controller.gravity_compensation is None
+    state = (x, v)
+    if fused:
+        state = _run_fused(
+            controller, field, plant, shared_set, x, v, steps, sigma_v, sigma_x, sigma_m,
+            kicks, rng, keep, storing, positions, velocities, desired, forces, force_norm,
+            gamma, distance, moving_sets, progress,
+        )  # fmt: skip
+    else:
+        state = _run_general(
+            controller, field, plant, obstacles, shared, x, v, steps, sigma_v, sigma_x,
+            sigma_m, kicks, rng, keep, storing, positions, velocities, desired, forces,
+            force_norm, gamma, distance, moving_sets, progress,
+        )  # fmt: skip
+    x, v = state
+    if obstacles is not None and len(obstacles):
+        final = obstacles._evaluate(x)
+        gamma[steps] = np.min(final.gamma, axis=-1)
+        distance[steps] = np.min(final.distance, axis=-1)
     if storing:
         positions[steps], velocities[steps] = x[keep], v[keep]
     return Trajectory(

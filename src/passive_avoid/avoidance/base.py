@@ -8,8 +8,9 @@ from typing import Any
 
 import numpy as np
 
-from .._validation import as_points, as_scalar, as_vector
+from .._validation import as_points, as_scalar, as_vector, check_finite, flat
 from ..exceptions import ShapeError
+from ._base_kernel import CONSTANT, LINEAR, ROTATED, base_velocities
 
 
 class VelocityField(ABC):
@@ -27,7 +28,28 @@ class VelocityField(ABC):
         return self.evaluate(as_points(x, "x", dim))
 
 
-class LinearAttractor(VelocityField):
+class CompiledField(VelocityField):
+    """A field evaluated by the compiled kernel (``kernel_kind``, ``kernel_params``), so
+    that :class:`~passive_avoid.avoidance.ModulationAvoider` can fuse it into its kernel."""
+
+    kernel_kind: int
+    kernel_params: np.ndarray
+
+    def evaluate(self, x: np.ndarray) -> np.ndarray:
+        return self._run(x, check=False)
+
+    def __call__(self, x: Any) -> np.ndarray:
+        return self._run(as_points(x, "x", self.dimension, check=False), check=True)
+
+    def _run(self, x: np.ndarray, check: bool) -> np.ndarray:
+        xs = flat(x)
+        out = np.empty_like(xs)
+        if base_velocities(xs.shape[0], self.kernel_kind, self.kernel_params, xs, check, out) >= 0:
+            check_finite(x, "x")
+        return out.reshape(x.shape)
+
+
+class LinearAttractor(CompiledField):
     """``f_b(x) = gain (x_a - x)``, norm capped at ``max_speed`` (paper: gain 1, cap 1 m/s).
 
     Args:
@@ -36,6 +58,8 @@ class LinearAttractor(VelocityField):
         max_speed: Speed cap [m/s] (``None``: uncapped).
     """
 
+    kernel_kind = LINEAR
+
     def __init__(self, attractor: Any, gain: float = 1.0, max_speed: float | None = None):
         self.attractor = as_vector(attractor, "attractor")
         self.dimension = self.attractor.shape[0]
@@ -43,13 +67,8 @@ class LinearAttractor(VelocityField):
         self.max_speed = (
             None if max_speed is None else as_scalar(max_speed, "max_speed", positive=True)
         )
-
-    def evaluate(self, x: np.ndarray) -> np.ndarray:
-        velocity = self.gain * (self.attractor - x)
-        if self.max_speed is not None:
-            speed = np.sqrt(np.einsum("...i,...i->...", velocity, velocity))[..., None]
-            velocity *= self.max_speed / np.maximum(speed, self.max_speed)
-        return velocity
+        cap = np.inf if self.max_speed is None else self.max_speed
+        self.kernel_params = np.concatenate([self.attractor, [self.gain, cap]])
 
     def __repr__(self) -> str:
         return (
@@ -58,32 +77,36 @@ class LinearAttractor(VelocityField):
         )
 
 
-class ConstantVelocity(VelocityField):
+class ConstantVelocity(CompiledField):
     """``f_b(x) = v`` everywhere [m/s]."""
+
+    kernel_kind = CONSTANT
 
     def __init__(self, velocity: Any):
         self.velocity = as_vector(velocity, "velocity")
         self.dimension = self.velocity.shape[0]
-
-    def evaluate(self, x: np.ndarray) -> np.ndarray:
-        return np.broadcast_to(self.velocity, x.shape).copy()
+        self.kernel_params = self.velocity.copy()
 
     def __repr__(self) -> str:
         return f"ConstantVelocity({self.velocity.tolist()})"
 
 
-class RotatedLinear(VelocityField):
-    """2-D ``f(x) = R(angle) (x_a - x)``, optionally normalised (discrete-time figure).
+class RotatedLinear(CompiledField):
+    """2-D ``f(x) = gain R(angle) (x_a - x)``, optionally speed-normalised.
+
+    Used in the paper's second discrete-time figure.
 
     Args:
         attractor: ``x_a`` [m], shape ``(2,)``.
-        angle: Rotation angle [rad] (the paper's figure: ``R(pi/6)``).
+        angle: Rotation angle [rad] (the authors' script: -30 deg).
         gain: Rate [1/s].
-        speed: If given, the speed is set to ``speed`` wherever ``|x_a - x| > radius``
-            and scaled linearly inside it (the authors' script: 5 m/s beyond 1 m).
+        speed: If given, the speed is ``speed`` wherever ``|x_a - x| >= radius`` and
+            ``speed |x_a - x| / radius`` inside (the authors' ``LinearSystem`` with
+            maximum velocity 5 m/s and distance decrease 1 m).
         radius: Radius of the linear region [m].
     """
 
+    kernel_kind = ROTATED
     dimension = 2
 
     def __init__(
@@ -100,16 +123,21 @@ class RotatedLinear(VelocityField):
         self.speed = None if speed is None else as_scalar(speed, "speed", positive=True)
         self.radius = as_scalar(radius, "radius", positive=True)
         c, s = np.cos(self.angle), np.sin(self.angle)
-        self._matrix = np.array([[c, -s], [s, c]])
+        self.kernel_params = np.array(
+            [
+                *self.attractor,
+                c,
+                -s,
+                s,
+                c,
+                self.gain,
+                np.inf if self.speed is None else self.speed,
+                self.radius,
+            ]
+        )
 
-    def evaluate(self, x: np.ndarray) -> np.ndarray:
-        velocity = self.gain * (self.attractor - x) @ self._matrix.T
-        if self.speed is not None:
-            dist = np.linalg.norm(self.attractor - x, axis=-1, keepdims=True)
-            norm = np.linalg.norm(velocity, axis=-1, keepdims=True)
-            target = self.speed * np.minimum(dist / self.radius, 1.0)
-            velocity = np.where(norm > 0, velocity * target / np.where(norm > 0, norm, 1), 0)
-        return velocity
+    def __repr__(self) -> str:
+        return f"RotatedLinear({self.attractor.tolist()}, angle={self.angle}, speed={self.speed})"
 
 
 class CallableField(VelocityField):
@@ -126,6 +154,7 @@ class CallableField(VelocityField):
                 f"base: the callable returned shape {velocity.shape} for points of shape "
                 f"{x.shape}; it must return one velocity per point"
             )
+        check_finite(velocity, "base velocity (returned by the callable)")
         return velocity
 
 

@@ -6,14 +6,18 @@ from typing import Any
 
 import numpy as np
 
-from .._validation import as_points, flat
+from .._strict import ValidationPolicy
+from .._validation import as_points, as_rows, check_finite, flat, restore
 from ..exceptions import ShapeError
 from ..obstacles import ObstacleGeometry, ObstacleSet
-from ._modulation_kernel import modulate
-from .base import VelocityField, as_velocity_field
+from ._base_kernel import GIVEN
+from ._modulation_kernel import avoid, modulate
+from .base import CompiledField, VelocityField, as_velocity_field
+
+_NO_PARAMETERS = np.zeros(1)
 
 
-class ModulationAvoider(VelocityField):
+class ModulationAvoider(ValidationPolicy, VelocityField):
     """The avoidance velocity ``f(x)`` around the obstacles of an :class:`ObstacleSet`.
 
     ``f = E diag(lambda_r, lambda_e, ..., lambda_e) E^{-1} f_b`` per obstacle with
@@ -37,9 +41,13 @@ class ModulationAvoider(VelocityField):
             ``(..., N) -> (..., N)``) [m/s].
         obstacles: The obstacles to avoid.
         tail_effect: See above.
+        strict: Scan every call's points for NaN/inf (default); ``False`` scans the first
+            call only.
     """
 
-    def __init__(self, base: Any, obstacles: ObstacleSet, *, tail_effect: bool = False):
+    def __init__(
+        self, base: Any, obstacles: ObstacleSet, *, tail_effect: bool = False, strict: bool = True
+    ):
         if not isinstance(obstacles, ObstacleSet):
             raise ShapeError(f"obstacles: expected an ObstacleSet, got {type(obstacles).__name__}")
         self.base = as_velocity_field(base)
@@ -51,52 +59,69 @@ class ModulationAvoider(VelocityField):
         self.obstacles = obstacles
         self.dimension = obstacles.dimension
         self.tail_effect = bool(tail_effect)
+        self.strict = bool(strict)
+        self._compiled_base = isinstance(self.base, CompiledField)
 
     def __call__(self, x: Any, geometry: ObstacleGeometry | None = None) -> np.ndarray:
         """Avoidance velocity at ``x`` (shape ``(..., N)``) [m/s].
 
         Args:
             x: Points [m].
-            geometry: Optional ``self.obstacles.evaluate(x)``, to share one geometry
-                evaluation between the avoidance and the controller.
+            geometry: Optional ``self.obstacles.evaluate(x)`` to reuse (otherwise the
+                geometry is computed inside the same compiled kernel).
         """
-        points = as_points(x, "x", self.dimension)
-        return self.evaluate(points, geometry)
+        if geometry is None:
+            xs = as_rows(x, "x", self.dimension)
+            return restore(self._avoid_rows(xs, self._should_check()), x)
+        points = as_points(x, "x", self.dimension, check=False)
+        return self._avoid(points, geometry, self._should_check())
 
     def evaluate(self, x: np.ndarray, geometry: ObstacleGeometry | None = None) -> np.ndarray:
-        """Like :meth:`__call__` on already validated float64 points."""
-        base = self.base.evaluate(x)
-        if len(self.obstacles) == 0:
-            return base
-        if geometry is None:
-            geometry = self.obstacles._evaluate(x)
-        elif geometry.gamma.shape != (*x.shape[:-1], len(self.obstacles)):
+        """Like :meth:`__call__` on already validated float64 points (no finiteness scan)."""
+        return self._avoid(x, geometry, check=False)
+
+    def _avoid(self, x: np.ndarray, geometry: ObstacleGeometry | None, check: bool) -> np.ndarray:
+        xs = flat(x)
+        if geometry is not None:
+            return self._from_geometry(x, xs, geometry, check)
+        return self._avoid_rows(xs, check).reshape(x.shape)
+
+    def _avoid_rows(self, xs: np.ndarray, check: bool) -> np.ndarray:
+        """The fused kernel on ``(M, N)`` rows."""
+        m = xs.shape[0]
+        out = np.empty_like(xs)
+        kinds, params = self.obstacles.kernel_arrays
+        if self._compiled_base:
+            base_kind, base_params, given = self.base.kernel_kind, self.base.kernel_params, xs
+        else:
+            if check:
+                check_finite(xs, "x")
+            base_kind, base_params = GIVEN, _NO_PARAMETERS
+            given = np.ascontiguousarray(self.base.evaluate(xs), dtype=np.float64)
+        status = avoid(m, xs, kinds, params, self.obstacles.is_moving, base_kind, base_params,
+                       given, self.tail_effect, check, out)  # fmt: skip
+        if status >= 0:
+            check_finite(xs, "x")
+        return out
+
+    def _from_geometry(self, x, xs, geometry: ObstacleGeometry, check: bool) -> np.ndarray:
+        m, n = xs.shape
+        k = len(self.obstacles)
+        if geometry.gamma.shape != (*x.shape[:-1], k):
             raise ShapeError(
                 f"geometry: gamma shape {geometry.gamma.shape} does not match x "
-                f"{x.shape} and {len(self.obstacles)} obstacles"
+                f"{x.shape} and {k} obstacles"
             )
-        return self.modulate(x, base, geometry)
-
-    def modulate(self, x: np.ndarray, base: np.ndarray, geometry: ObstacleGeometry) -> np.ndarray:
-        """Modulate the base velocities ``base`` at ``x`` given the obstacle geometry."""
-        n, k = self.dimension, len(self.obstacles)
-        bases = flat(np.asarray(base, dtype=np.float64))
-        m = bases.shape[0]
-        if self.obstacles.is_moving:
-            velocity = self.obstacles._velocity(x).reshape(m, k, n)
-        else:
-            velocity = np.empty((m, 0, n))
-        out = np.empty((m, n))
-        modulate(
-            m,
-            geometry.gamma.reshape(m, k),
-            geometry.normal.reshape(m, k, n),
-            geometry.reference_direction.reshape(m, k, n),
-            bases,
-            velocity,
-            self.tail_effect,
-            out,
+        if check:
+            check_finite(xs, "x")
+        base = np.ascontiguousarray(self.base.evaluate(xs), dtype=np.float64)
+        velocity = (
+            self.obstacles._velocity(xs) if self.obstacles.is_moving else np.empty((m, 0, n))
         )
+        out = np.empty_like(xs)
+        modulate(m, geometry.gamma.reshape(m, k), geometry.normal.reshape(m, k, n),
+                 geometry.reference_direction.reshape(m, k, n), base, velocity,
+                 self.tail_effect, out)  # fmt: skip
         return out.reshape(x.shape)
 
     def __repr__(self) -> str:

@@ -21,22 +21,29 @@ from __future__ import annotations
 
 import numpy as np
 
-from .._jit import batch_kernel, jit, prange
+from .._jit import CHUNK, batch_kernel, chunks, first_bad, jit, prange
 from ..avoidance._modulation_kernel import obstacle_weights
+from ..obstacles._kernel import carve, evaluate_point, geometry_scratch
 
 # Layout of the parameter vector passed to the kernels.
 S_OBSTACLE, S_FOLLOW, S_COMPLIANT, GAMMA_CRITICAL, SPEED_CRITICAL, MAX_FORCE = range(6)
 N_PARAMETERS = 6
 
 
-@jit
-def damping_coefficients(gamma, normal, f, xdot, params, weights, q_f, q_1, h):
-    """Coefficients of ``D = a I + b q_f q_f^T + c q_1 q_1^T + d h h^T`` at one state.
+#: Rows of the ``basis (3, N)`` scratch: ``q_f``, ``q_1`` and ``h = q_f - p q_1``.
+QF, Q1, H = 0, 1, 2
 
-    Writes ``q_f``, ``q_1`` (the unit averaged normal, zero if ``|n| = 0``) and ``h``;
-    returns ``(a, b, c, d, w, w_p, gamma_min, n_norm, s_1, s_c_blend)``.
+
+@jit
+def damping_coefficients(gamma, normal, f, xdot, p, params, weights, basis):
+    """Coefficients of ``D = a I + b q_f q_f^T + c q_1 q_1^T + d h h^T`` at state ``p``.
+
+    ``f (M, N)`` and ``xdot (M, N)`` hold the desired and measured velocities; ``gamma
+    (K)`` and ``normal (K, N)`` the obstacles at the state. Writes ``q_f``, ``q_1`` (the unit
+    averaged normal, zero if ``|n| = 0``) and ``h`` into the rows of ``basis``; returns
+    ``(a, b, c, d, w, w_p, gamma_min, n_norm, s_1, s_c_blend)``.
     """
-    n = f.shape[0]
+    n = f.shape[1]
     k = gamma.shape[0]
     s_o = params[S_OBSTACLE]
     s_f = params[S_FOLLOW]
@@ -46,29 +53,30 @@ def damping_coefficients(gamma, normal, f, xdot, params, weights, q_f, q_1, h):
     # Reading (zero desired velocity): blend s_c toward s_f below speed_critical.
     f_norm2 = 0.0
     for i in range(n):
-        f_norm2 += f[i] * f[i]
+        f_norm2 += f[p, i] * f[p, i]
     f_norm = np.sqrt(f_norm2)
     blend = max(0.0, 1.0 - f_norm / params[SPEED_CRITICAL])
     s_cb = s_c + blend * (s_f - s_c)
     inv_f = 1.0 / f_norm if f_norm > 0.0 else 0.0
     for i in range(n):
-        q_f[i] = f[i] * inv_f
+        basis[QF, i] = f[p, i] * inv_f
 
     # averaged normal (eq:averaged_normal) and danger weight (eq:weight_function)
     gamma_min = np.inf
     for o in range(k):
         gamma_min = min(gamma_min, gamma[o])
     for i in range(n):
-        q_1[i] = 0.0
+        basis[Q1, i] = 0.0
     if k > 0:
         obstacle_weights(gamma, weights)
         for o in range(k):
             for i in range(n):
-                q_1[i] += weights[o] * normal[o, i]
+                basis[Q1, i] += weights[o] * normal[o, i]
     n_norm2 = 0.0
     for i in range(n):
-        n_norm2 += q_1[i] * q_1[i]
-    n_norm = min(np.sqrt(n_norm2), 1.0)
+        n_norm2 += basis[Q1, i] * basis[Q1, i]
+    n_length = np.sqrt(n_norm2)
+    n_norm = min(n_length, 1.0)
     d_gamma = min(max((gamma_crit - gamma_min) / (gamma_crit - 1.0), 0.0), 1.0)
     w = d_gamma * n_norm
     # Reading (w_p): narrow-passage weight dGamma^2 (1 - |n|^2), see the class docstring.
@@ -79,84 +87,140 @@ def damping_coefficients(gamma, normal, f, xdot, params, weights, q_f, q_1, h):
     c = 0.0
     d = 0.0
     s_1 = s_cb
-    p = 0.0
+    p_dot = 0.0
     if n_norm > 0.0:
-        inv_n = 1.0 / np.sqrt(n_norm2)
+        inv_n = 1.0 / n_length
         leaving = 0.0
         for i in range(n):
-            q_1[i] *= inv_n
-            p += q_1[i] * q_f[i]
-            leaving += (f[i] - xdot[i]) * q_1[i]
+            basis[Q1, i] *= inv_n
+            p_dot += basis[Q1, i] * basis[QF, i]
+            leaving += (f[p, i] - xdot[p, i]) * basis[Q1, i]
         # eq:leaving_compliance: stiff only when pushed toward the obstacle
         s_1 = s_o if leaving > 0.0 else s_cb
         c = w * (s_1 - s_cb)
-        d = w * (s_f - s_cb) / (1.0 + abs(p))
+        d = w * (s_f - s_cb) / (1.0 + abs(p_dot))
     for i in range(n):
-        h[i] = q_f[i] - p * q_1[i]
+        basis[H, i] = basis[QF, i] - p_dot * basis[Q1, i]
     return a, b, c, d, w, w_p, gamma_min, n_norm, s_1, s_cb
 
 
 @jit
-def damping_force(gamma, normal, f, xdot, params, weights, work, out):
-    """Control force ``D (f - xdot)`` (eq:control_command, no gravity), norm-capped."""
-    n = f.shape[0]
-    q_f = work[0]
-    q_1 = work[1]
-    h = work[2]
+def damping_force(gamma, normal, f, xdot, p, params, weights, basis, out):
+    """Control force ``D (f - xdot)`` at state ``p`` (eq:control_command, no gravity),
+    norm-capped at ``params[MAX_FORCE]``, written into ``out[p]``."""
+    n = f.shape[1]
     a, b, c, d, _, _, _, _, _, _ = damping_coefficients(
-        gamma, normal, f, xdot, params, weights, q_f, q_1, h
+        gamma, normal, f, xdot, p, params, weights, basis
     )
     ef = 0.0
     e1 = 0.0
     eh = 0.0
     for i in range(n):
-        e = f[i] - xdot[i]
-        ef += q_f[i] * e
-        e1 += q_1[i] * e
-        eh += h[i] * e
+        e = f[p, i] - xdot[p, i]
+        ef += basis[QF, i] * e
+        e1 += basis[Q1, i] * e
+        eh += basis[H, i] * e
     norm2 = 0.0
     for i in range(n):
-        out[i] = a * (f[i] - xdot[i]) + b * ef * q_f[i] + c * e1 * q_1[i] + d * eh * h[i]
-        norm2 += out[i] * out[i]
+        value = (a * (f[p, i] - xdot[p, i]) + b * ef * basis[QF, i] + c * e1 * basis[Q1, i]
+                 + d * eh * basis[H, i])  # fmt: skip
+        out[p, i] = value
+        norm2 += value * value
     cap = params[MAX_FORCE]
     if norm2 > cap * cap:
         scale = cap / np.sqrt(norm2)
         for i in range(n):
-            out[i] *= scale
+            out[p, i] *= scale
 
 
 @jit
-def assemble(a, b, c, d, q_f, q_1, h, out):
-    """``out = a I + b q_f q_f^T + c q_1 q_1^T + d h h^T``."""
-    n = q_f.shape[0]
+def assemble(a, b, c, d, basis, out, p, slot):
+    """``out[p, slot] = a I + b q_f q_f^T + c q_1 q_1^T + d h h^T``."""
+    n = basis.shape[1]
     for i in range(n):
         for j in range(n):
-            out[i, j] = b * q_f[i] * q_f[j] + c * q_1[i] * q_1[j] + d * h[i] * h[j]
-        out[i, i] += a
+            out[p, slot, i, j] = (b * basis[QF, i] * basis[QF, j] + c * basis[Q1, i] * basis[Q1, j]
+                                  + d * basis[H, i] * basis[H, j])  # fmt: skip
+        out[p, slot, i, i] += a
+
+
+@jit
+def first_bad_state(x, xdot, f):
+    """0, 1 or 2 for the first of ``x``, ``xdot``, ``f`` holding a bad value, else -1."""
+    if first_bad(x) >= 0:
+        return 0
+    if first_bad(xdot) >= 0:
+        return 1
+    if first_bad(f) >= 0:
+        return 2
+    return -1
 
 
 @batch_kernel
-def forces(gamma, normal, f, xdot, params, out):
-    """Batch of :func:`damping_force`: ``out (M, N)``."""
+def forces(points, xdot, f, kinds, params, controller, check, out):
+    """Fused geometry + damping design + force (eq:control_command) at each state.
+
+    Returns the index (0 ``x``, 1 ``xdot``, 2 ``f``) of an input with non-finite values
+    when ``check`` is set, else -1.
+    """
+    if check:
+        bad = first_bad_state(points, xdot, f)
+        if bad >= 0:
+            return bad
     m, n = f.shape
-    weights = np.empty((m, gamma.shape[1]))
-    work = np.empty((m, 3, n))
-    for p in prange(m):
-        damping_force(gamma[p], normal[p], f[p], xdot[p], params, weights[p], work[p], out[p])
+    k = kinds.shape[0]
+    for c in prange(chunks(m)):
+        work, gamma, normal, ref_dir, distance, weights, rest = geometry_scratch(n, k, 3 * n)
+        basis, _ = carve(rest, 0, 3, n)
+        for p in range(c * CHUNK, min(m, (c + 1) * CHUNK)):
+            evaluate_point(points, p, kinds, params, work, gamma, normal, ref_dir, distance)
+            damping_force(gamma, normal, f, xdot, p, controller, weights, basis, out)
+    return -1
+
+
+@jit
+def copy_geometry(gamma, normal, p, g, nrm):
+    """Copy state ``p`` of ``gamma (M, K)``, ``normal (M, K, N)`` into ``g``, ``nrm``."""
+    k, n = nrm.shape
+    for o in range(k):
+        g[o] = gamma[p, o]
+        for i in range(n):
+            nrm[o, i] = normal[p, o, i]
+
+
+@batch_kernel
+def forces_from_geometry(gamma, normal, f, xdot, controller, out):
+    """:func:`damping_force` on precomputed geometry ``gamma (M, K)``, ``normal (M, K, N)``."""
+    m, n = f.shape
+    k = gamma.shape[1]
+    for c in prange(chunks(m)):
+        buffer = np.empty(2 * k + (k + 3) * n)
+        g = buffer[:k]
+        weights = buffer[k : 2 * k]
+        nrm, at = carve(buffer, 2 * k, k, n)
+        basis, _ = carve(buffer, at, 3, n)
+        for p in range(c * CHUNK, min(m, (c + 1) * CHUNK)):
+            copy_geometry(gamma, normal, p, g, nrm)
+            damping_force(g, nrm, f, xdot, p, controller, weights, basis, out)
 
 
 @batch_kernel
 def damping_matrices(gamma, normal, f, xdot, params, out):
-    """Batch of damping matrices ``D``: ``out (M, N, N)``."""
+    """Batch of damping matrices ``D``: ``out (M, 1, N, N)``."""
     m, n = f.shape
-    weights = np.empty((m, gamma.shape[1]))
-    work = np.empty((m, 3, n))
-    for p in prange(m):
-        q_f, q_1, h = work[p, 0], work[p, 1], work[p, 2]
-        a, b, c, d, _, _, _, _, _, _ = damping_coefficients(
-            gamma[p], normal[p], f[p], xdot[p], params, weights[p], q_f, q_1, h
-        )
-        assemble(a, b, c, d, q_f, q_1, h, out[p])
+    k = gamma.shape[1]
+    for c in prange(chunks(m)):
+        buffer = np.empty(2 * k + (k + 3) * n)
+        g = buffer[:k]
+        weights = buffer[k : 2 * k]
+        nrm, at = carve(buffer, 2 * k, k, n)
+        basis, _ = carve(buffer, at, 3, n)
+        for p in range(c * CHUNK, min(m, (c + 1) * CHUNK)):
+            copy_geometry(gamma, normal, p, g, nrm)
+            a, b, cc, d, _, _, _, _, _, _ = damping_coefficients(
+                g, nrm, f, xdot, p, params, weights, basis
+            )
+            assemble(a, b, cc, d, basis, out, p, 0)
 
 
 @batch_kernel
@@ -165,38 +229,35 @@ def diagnostics(gamma, normal, f, xdot, params, matrices, vectors, scalars):
     (M, 3, N)`` = ``n, q_f, q_1``; ``scalars (M, 6)`` = ``w, w_p, Gamma, |n|, S_1, s_c'``.
     """
     m, n = f.shape
-    weights = np.empty((m, gamma.shape[1]))
-    work = np.empty((m, 3, n))
-    for p in prange(m):
-        q_f, q_1, h = work[p, 0], work[p, 1], work[p, 2]
-        a, b, c, d, w, w_p, g_min, n_norm, s_1, s_cb = damping_coefficients(
-            gamma[p], normal[p], f[p], xdot[p], params, weights[p], q_f, q_1, h
-        )
-        s_o = params[S_OBSTACLE]
-        s_f = params[S_FOLLOW]
-        p_abs = 0.0
-        for i in range(n):
-            p_abs += q_1[i] * q_f[i]
-        p_abs = abs(p_abs)
-        assemble(
-            w_p * s_o + (1.0 - w_p) * s_cb,
-            (1.0 - w_p) * (s_f - s_cb),
-            0.0,
-            0.0,
-            q_f,
-            q_1,
-            h,
-            matrices[p, 0],
-        )
-        assemble(s_cb, 0.0, s_1 - s_cb, (s_f - s_cb) / (1.0 + p_abs), q_f, q_1, h, matrices[p, 1])
-        assemble(a, b, c, d, q_f, q_1, h, matrices[p, 2])
-        for i in range(n):
-            vectors[p, 0, i] = n_norm * q_1[i]
-            vectors[p, 1, i] = q_f[i]
-            vectors[p, 2, i] = q_1[i]
-        scalars[p, 0] = w
-        scalars[p, 1] = w_p
-        scalars[p, 2] = g_min
-        scalars[p, 3] = n_norm
-        scalars[p, 4] = s_1
-        scalars[p, 5] = s_cb
+    k = gamma.shape[1]
+    for c in prange(chunks(m)):
+        buffer = np.empty(2 * k + (k + 3) * n)
+        g = buffer[:k]
+        weights = buffer[k : 2 * k]
+        nrm, at = carve(buffer, 2 * k, k, n)
+        basis, _ = carve(buffer, at, 3, n)
+        for p in range(c * CHUNK, min(m, (c + 1) * CHUNK)):
+            copy_geometry(gamma, normal, p, g, nrm)
+            a, b, cc, d, w, w_p, g_min, n_norm, s_1, s_cb = damping_coefficients(
+                g, nrm, f, xdot, p, params, weights, basis
+            )
+            s_o = params[S_OBSTACLE]
+            s_f = params[S_FOLLOW]
+            p_abs = 0.0
+            for i in range(n):
+                p_abs += basis[Q1, i] * basis[QF, i]
+            p_abs = abs(p_abs)
+            assemble(w_p * s_o + (1.0 - w_p) * s_cb, (1.0 - w_p) * (s_f - s_cb), 0.0, 0.0,
+                     basis, matrices, p, 0)  # fmt: skip
+            assemble(s_cb, 0.0, s_1 - s_cb, (s_f - s_cb) / (1.0 + p_abs), basis, matrices, p, 1)
+            assemble(a, b, cc, d, basis, matrices, p, 2)
+            for i in range(n):
+                vectors[p, 0, i] = n_norm * basis[Q1, i]
+                vectors[p, 1, i] = basis[QF, i]
+                vectors[p, 2, i] = basis[Q1, i]
+            scalars[p, 0] = w
+            scalars[p, 1] = w_p
+            scalars[p, 2] = g_min
+            scalars[p, 3] = n_norm
+            scalars[p, 4] = s_1
+            scalars[p, 5] = s_cb

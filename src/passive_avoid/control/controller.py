@@ -8,7 +8,16 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from .._validation import as_points, as_scalar, broadcast_batch, flat
+from .._strict import ValidationPolicy
+from .._validation import (
+    as_points,
+    as_rows,
+    as_scalar,
+    broadcast_batch,
+    check_finite,
+    flat,
+    restore,
+)
 from ..obstacles import ObstacleGeometry
 from . import _damping_kernel as kernel
 
@@ -46,7 +55,7 @@ class DampingDiagnostics(NamedTuple):
     compliant_damping: np.ndarray
 
 
-class DampingController(ABC):
+class DampingController(ValidationPolicy, ABC):
     """``tau_c = g(x) + D(x, xdot) (f(x) - xdot)`` (eq:control_command).
 
     Subclasses define which obstacle terms enter ``D``. All methods take batches:
@@ -61,8 +70,8 @@ class DampingController(ABC):
             (our reading, ``s_c' = s_c + v (s_f - s_c)``, ``v = max(0, 1 - |f|/speed)``).
         max_force: Optional cap on the norm of ``D (f - xdot)`` [N] (paper sec. IV).
         gravity_compensation: Optional ``g(x)`` added to the force [N].
-        strict: Validate every call (default). ``False`` validates the first call only,
-            for hot loops whose inputs are known to be finite.
+        strict: Scan every call's inputs for NaN/inf (default). ``False`` scans the first
+            call only, for hot loops whose inputs are known to be finite.
     """
 
     def __init__(
@@ -87,7 +96,6 @@ class DampingController(ABC):
         )
         self.gravity_compensation = gravity_compensation
         self.strict = bool(strict)
-        self._validated = False
         params = np.empty(kernel.N_PARAMETERS)
         params[kernel.S_OBSTACLE] = self.s_obstacle
         params[kernel.S_FOLLOW] = self.s_follow
@@ -107,6 +115,10 @@ class DampingController(ABC):
         """
 
     @abstractmethod
+    def _kernel_obstacles(self) -> tuple[np.ndarray, np.ndarray]:
+        """``(kinds, parameters)`` of the obstacles the damping depends on (may be empty)."""
+
+    @abstractmethod
     def _obstacle_terms(
         self, x: np.ndarray, geometry: ObstacleGeometry | None
     ) -> tuple[np.ndarray, np.ndarray]:
@@ -122,18 +134,37 @@ class DampingController(ABC):
             x: Positions [m], ``(..., N)``.
             xdot: Measured velocities [m/s], ``(..., N)``.
             f: Desired velocities [m/s], ``(..., N)``.
-            geometry: Optional ``obstacles.evaluate(x)`` to reuse (obstacle-aware only).
+            geometry: Optional ``obstacles.evaluate(x)`` to reuse (obstacle-aware only);
+                otherwise the geometry is computed inside the same compiled kernel.
         """
-        batch, xs, vs, fs = self._inputs(x, xdot, f)
-        return self._force(xs, vs, fs, geometry).reshape(*batch, xs.shape[1])
+        dim = self._fixed_dimension
+        if dim is None:
+            dim = f.shape[-1] if type(f) is np.ndarray and f.ndim else np.shape(f)[-1]
+        xs = as_rows(x, "x", dim)
+        vs = as_rows(xdot, "xdot", dim)
+        fs = as_rows(f, "f", dim)
+        if vs.shape != xs.shape or fs.shape != xs.shape:
+            self._inputs(x, xdot, f, check=False)  # raises the shape error
+        return restore(self._force(xs, vs, fs, geometry, self._should_check()), x)
 
     def _force(
-        self, xs: np.ndarray, vs: np.ndarray, fs: np.ndarray, geometry: ObstacleGeometry | None
+        self,
+        xs: np.ndarray,
+        vs: np.ndarray,
+        fs: np.ndarray,
+        geometry: ObstacleGeometry | None,
+        check: bool = False,
     ) -> np.ndarray:
-        """:meth:`force` on validated, flattened ``(M, N)`` arrays."""
-        gamma, normal = self._obstacle_terms(xs, geometry)
+        """:meth:`force` on flattened float64 ``(M, N)`` arrays (validated shapes)."""
         out = np.empty_like(fs)
-        kernel.forces(xs.shape[0], gamma, normal, fs, vs, self._params, out)
+        if geometry is None:
+            kinds, params = self._obstacle_arrays
+            bad = kernel.forces(xs.shape[0], xs, vs, fs, kinds, params, self._params, check, out)
+            if bad >= 0:
+                check_finite((xs, vs, fs)[bad], ("x", "xdot", "f")[bad])
+        else:
+            gamma, normal = self._obstacle_terms(xs, geometry)
+            kernel.forces_from_geometry(xs.shape[0], gamma, normal, fs, vs, self._params, out)
         if self.gravity_compensation is not None:
             out += np.asarray(self.gravity_compensation(xs), dtype=np.float64).reshape(out.shape)
         return out
@@ -145,7 +176,7 @@ class DampingController(ABC):
         batch, xs, vs, fs = self._inputs(x, xdot, f)
         gamma, normal = self._obstacle_terms(xs, geometry)
         n = xs.shape[1]
-        out = np.empty((xs.shape[0], n, n))
+        out = np.empty((xs.shape[0], 1, n, n))
         kernel.damping_matrices(xs.shape[0], gamma, normal, fs, vs, self._params, out)
         return out.reshape(*batch, n, n)
 
@@ -181,12 +212,15 @@ class DampingController(ABC):
     def _dimension(self) -> int | None:
         return None
 
-    def _inputs(self, x: Any, xdot: Any, f: Any):
-        check = self.strict or not self._validated
+    def _cache_hot_attributes(self) -> None:
+        """Read on every call of the hot path; set at the end of a subclass __init__."""
+        self._fixed_dimension = self._dimension
+        self._obstacle_arrays = self._kernel_obstacles()
+
+    def _inputs(self, x: Any, xdot: Any, f: Any, check: bool = True):
         dim = self._dimension if self._dimension is not None else np.shape(f)[-1]
         xs = as_points(x, "x", dim, check=check)
         vs = as_points(xdot, "xdot", dim, check=check)
         fs = as_points(f, "f", dim, check=check)
         batch = broadcast_batch((xs, vs, fs), ("x", "xdot", "f"))
-        self._validated = True
         return batch, flat(xs), flat(vs), flat(fs)

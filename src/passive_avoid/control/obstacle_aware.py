@@ -73,6 +73,7 @@ class ObstacleAwareController(DampingController):
             strict=strict,
         )
         self.obstacles = obstacles
+        self._cache_hot_attributes()
 
     @property
     def damping_values(self) -> tuple[float, ...]:
@@ -81,6 +82,9 @@ class ObstacleAwareController(DampingController):
     @property
     def _dimension(self) -> int | None:
         return self.obstacles.dimension
+
+    def _kernel_obstacles(self) -> tuple[np.ndarray, np.ndarray]:
+        return self.obstacles.kernel_arrays
 
     def _obstacle_terms(
         self, x: np.ndarray, geometry: ObstacleGeometry | None

@@ -9,6 +9,9 @@ import numpy as np
 from ..obstacles import ObstacleGeometry
 from .controller import DampingController
 
+_NO_KINDS = np.zeros(0, dtype=np.int64)
+_NO_PARAMS = np.zeros((0, 1))
+
 
 class VelocityPreservingController(DampingController):
     """``D = Q diag(s_f, s_c, ..., s_c) Q^T`` with ``q_1 = f / |f|`` (eq:damping_matrix).
@@ -38,10 +41,14 @@ class VelocityPreservingController(DampingController):
             gravity_compensation=gravity_compensation,
             strict=strict,
         )
+        self._cache_hot_attributes()
 
     @property
     def damping_values(self) -> tuple[float, ...]:
         return (self.s_follow, self.s_compliant)
+
+    def _kernel_obstacles(self) -> tuple[np.ndarray, np.ndarray]:
+        return _NO_KINDS, _NO_PARAMS
 
     def _obstacle_terms(
         self, x: np.ndarray, geometry: ObstacleGeometry | None

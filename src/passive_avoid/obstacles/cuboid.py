@@ -9,6 +9,7 @@ import numpy as np
 from .._jit import jit
 from .._validation import as_vector
 from ..exceptions import InvalidGeometryError, InvalidParameterError
+from ._geometry import LOCAL, OFFSET, POINT, WORK_ROWS, G, U
 from .obstacle import Obstacle
 
 CUBOID = 1
@@ -16,20 +17,25 @@ _NEWTON_STEPS = 60
 
 
 @jit
-def rounded_box_distance(p, half_lengths, radius, offset):
-    """Exact signed Euclidean distance from ``p`` to the box rounded by ``radius``.
+def rounded_box_distance(work, source, params, k, shape_at):
+    """Exact signed Euclidean distance from ``work[source]`` to the rounded box.
 
-    Writes ``offset = p - clamp(p, -h, h)`` (from the nearest core-box point to ``p``).
+    ``params[k, shape_at:]`` holds the core half lengths ``h`` (N) and the rounding
+    radius. Writes ``work[OFFSET] = p - clamp(p, -h, h)``, the vector from the nearest
+    core-box point to ``p``.
     """
+    n = work.shape[1]
+    radius = params[k, shape_at + n]
     outside = 0.0
     inside = -np.inf
-    for i in range(p.shape[0]):
-        excess = abs(p[i]) - half_lengths[i]
+    for i in range(n):
+        p = work[source, i]
+        excess = abs(p) - params[k, shape_at + i]
         if excess > 0.0:
-            offset[i] = excess if p[i] >= 0.0 else -excess
+            work[OFFSET, i] = excess if p >= 0.0 else -excess
             outside += excess * excess
         else:
-            offset[i] = 0.0
+            work[OFFSET, i] = 0.0
         inside = max(inside, excess)
     if outside > 0.0:
         return np.sqrt(outside) - radius
@@ -37,54 +43,76 @@ def rounded_box_distance(p, half_lengths, radius, offset):
 
 
 @jit
-def rounded_box_gradient(p, half_lengths, offset, g):
-    """Unit gradient of :func:`rounded_box_distance` at ``p`` (``offset`` from it)."""
+def rounded_box_gradient(work, source, params, k, shape_at):
+    """Unit gradient of :func:`rounded_box_distance` at ``work[source]`` -> ``work[G]``.
+
+    Uses ``work[OFFSET]`` from that call; on the core box (zero offset) the face normal
+    of the axis with the largest excess.
+    """
+    n = work.shape[1]
     norm2 = 0.0
-    for i in range(p.shape[0]):
-        norm2 += offset[i] * offset[i]
+    for i in range(n):
+        norm2 += work[OFFSET, i] * work[OFFSET, i]
     if norm2 > 0.0:
         scale = 1.0 / np.sqrt(norm2)
-        for i in range(p.shape[0]):
-            g[i] = offset[i] * scale
+        for i in range(n):
+            work[G, i] = work[OFFSET, i] * scale
         return
     best = 0
-    for i in range(p.shape[0]):
-        g[i] = 0.0
-        if abs(p[i]) - half_lengths[i] > abs(p[best]) - half_lengths[best]:
-            best = i
-    g[best] = 1.0 if p[best] >= 0.0 else -1.0
+    best_excess = -np.inf
+    for i in range(n):
+        work[G, i] = 0.0
+        excess = abs(work[source, i]) - params[k, shape_at + i]
+        if excess > best_excess:
+            best, best_excess = i, excess
+    work[G, best] = 1.0 if work[source, best] >= 0.0 else -1.0
 
 
 @jit
-def rounded_box_boundary(u, reference, half_lengths, radius, point, offset, g):
-    """Ray from ``reference`` along ``u`` to the rounded box surface; returns ``rho``.
+def rounded_box_boundary(work, params, k, reference_at, shape_at):
+    """Ray from the reference point along ``u = work[U]`` to the rounded box; ``rho``.
 
-    Starts at the exit point of the box grown by ``radius`` (slab method), which lies on or
-    outside the rounded box, then runs Newton steps on the signed distance along the ray.
-    That function is convex with a single root, so Newton converges monotonically from
-    the outside (typically in 2-4 steps). Writes the surface gradient into ``g``.
+    Starts at the exit point of the box grown by the radius (slab method), which lies on
+    or outside the rounded box, then runs Newton steps on the signed distance along the
+    ray. That function is convex with a single root, so Newton converges monotonically
+    from the outside (typically in 2-4 steps). Writes the surface gradient into ``work[G]``.
     """
-    n = u.shape[0]
+    n = work.shape[1]
+    radius = params[k, shape_at + n]
     rho = np.inf
+    largest = 0.0
     for i in range(n):
-        if u[i] > 0.0:
-            rho = min(rho, (half_lengths[i] + radius - reference[i]) / u[i])
-        elif u[i] < 0.0:
-            rho = min(rho, (-half_lengths[i] - radius - reference[i]) / u[i])
-    tolerance = 1e-14 * (radius + half_lengths.max())
+        half = params[k, shape_at + i]
+        largest = max(largest, half)
+        u = work[U, i]
+        if u > 0.0:
+            rho = min(rho, (half + radius - params[k, reference_at + i]) / u)
+        elif u < 0.0:
+            rho = min(rho, (-half - radius - params[k, reference_at + i]) / u)
+    tolerance = 1e-14 * (radius + largest)
     for _ in range(_NEWTON_STEPS):
         for i in range(n):
-            point[i] = reference[i] + rho * u[i]
-        signed = rounded_box_distance(point, half_lengths, radius, offset)
+            work[POINT, i] = params[k, reference_at + i] + rho * work[U, i]
+        signed = rounded_box_distance(work, POINT, params, k, shape_at)
         if signed <= tolerance:
             break
-        rounded_box_gradient(point, half_lengths, offset, g)
+        rounded_box_gradient(work, POINT, params, k, shape_at)
         slope = 0.0
         for i in range(n):
-            slope += g[i] * u[i]
+            slope += work[G, i] * work[U, i]
         rho -= signed / slope
-    rounded_box_gradient(point, half_lengths, offset, g)
+    rounded_box_gradient(work, POINT, params, k, shape_at)
     return rho
+
+
+def box_signed_distance(point: np.ndarray, half_lengths: np.ndarray, radius: float) -> float:
+    """:func:`rounded_box_distance` of one point (Python entry, for validation)."""
+    n = point.shape[0]
+    work = np.zeros((WORK_ROWS, n))
+    work[LOCAL] = point
+    return float(
+        rounded_box_distance(work, LOCAL, np.concatenate([half_lengths, [radius]])[None], 0, 0)
+    )
 
 
 class Cuboid(Obstacle):
@@ -134,8 +162,7 @@ class Cuboid(Obstacle):
                 f"margin: {self.margin} makes the box empty (half lengths "
                 f"{0.5 * self._axes_lengths})"
             )
-        offset = np.empty(self.dimension)
-        if rounded_box_distance(self._reference, self._core, self._radius, offset) >= 0:
+        if box_signed_distance(self._reference, self._core, self._radius) >= 0:
             raise InvalidGeometryError(
                 f"reference_point: {self._reference} must lie strictly inside the inflated box"
             )

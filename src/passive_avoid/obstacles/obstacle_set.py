@@ -7,9 +7,10 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from .._validation import as_points, as_scalar, as_vector, flat
+from .._validation import as_points, as_scalar, as_vector, check_finite, flat
 from ..exceptions import InvalidParameterError, ShapeError
-from ._kernel import evaluate_obstacles
+from ._kernel import evaluate_obstacles, obstacle_velocities
+from ._layout import layout
 from .obstacle import Obstacle
 from .rotation import rotation_matrix
 
@@ -60,14 +61,30 @@ class ObstacleSet:
         self._dimension = dims.pop()
         if self._dimension < 2:
             raise ShapeError(f"dimension: must be >= 2, got {self._dimension}")
-        k, n = len(self._obstacles), self._dimension
         self._kinds = np.array([o.kind for o in self._obstacles], dtype=np.int64)
-        self._centers = np.array([o._center for o in self._obstacles]).reshape(k, n)
-        self._rotations = np.array([o._rotation for o in self._obstacles]).reshape(k, n, n)
-        self._references = np.array([o._reference for o in self._obstacles]).reshape(k, n)
-        self._shapes = np.array([o._shape_parameters() for o in self._obstacles]).reshape(k, n + 2)
-        self._scalings = np.array([o.distance_scaling for o in self._obstacles]).reshape(k)
+        size = layout(self._dimension)[-1]
+        self._params = np.zeros((len(self._obstacles), size))
+        for index, obstacle in enumerate(self._obstacles):
+            self._pack(index, obstacle)
         self._moving = any(o.is_moving for o in self._obstacles)
+
+    def _pack(self, index: int, obstacle: Obstacle) -> None:
+        """Write ``obstacle`` into row ``index`` of the kernels' parameter array."""
+        n = self._dimension
+        rotation, reference, shape, scaling, linear, angular, _ = layout(n)
+        row = self._params[index]
+        row[:n] = obstacle._center
+        row[rotation:reference] = obstacle._rotation.reshape(-1)
+        row[reference:shape] = obstacle._reference
+        row[shape:scaling] = obstacle._shape_parameters()
+        row[scaling] = obstacle.distance_scaling
+        row[linear:angular] = obstacle._linear_velocity
+        row[angular : angular + obstacle._angular_velocity.size] = obstacle._angular_velocity
+
+    @property
+    def kernel_arrays(self) -> tuple[np.ndarray, np.ndarray]:
+        """``(kinds (K,), parameters (K, P))`` as read by the compiled kernels."""
+        return self._kinds, self._params
 
     # -- container protocol ------------------------------------------------------------
     def __len__(self) -> int:
@@ -113,20 +130,10 @@ class ObstacleSet:
         ref_dir = np.empty((m, k, n))
         distance = np.empty((m, k))
         if k and m:
-            evaluate_obstacles(
-                m,
-                xs,
-                self._kinds,
-                self._centers,
-                self._rotations,
-                self._references,
-                self._shapes,
-                self._scalings,
-                gamma,
-                normal,
-                ref_dir,
-                distance,
-            )
+            bad = evaluate_obstacles(m, xs, self._kinds, self._params, gamma, normal, ref_dir,
+                                     distance)  # fmt: skip
+            if bad >= 0:
+                check_finite(points, "x")
         return ObstacleGeometry(
             gamma.reshape(*batch, k),
             normal.reshape(*batch, k, n),
@@ -168,20 +175,11 @@ class ObstacleSet:
 
     def _velocity(self, points: np.ndarray) -> np.ndarray:
         k, n = len(self._obstacles), self._dimension
-        out = np.zeros((*points.shape[:-1], k, n))
-        for index, obstacle in enumerate(self._obstacles):
-            if not obstacle.is_moving:
-                continue
-            out[..., index, :] = obstacle._linear_velocity
-            omega = obstacle._angular_velocity
-            if omega.size and np.any(omega):
-                rel = points - obstacle._center
-                if n == 2:
-                    out[..., index, 0] -= omega[0] * rel[..., 1]
-                    out[..., index, 1] += omega[0] * rel[..., 0]
-                else:
-                    out[..., index, :] += np.cross(omega, rel)
-        return out
+        xs = flat(points)
+        out = np.zeros((xs.shape[0], k, n))
+        if self._moving and xs.shape[0]:
+            obstacle_velocities(xs.shape[0], xs, self._params, out)
+        return out.reshape(*points.shape[:-1], k, n)
 
     # -- motion ------------------------------------------------------------------------
     def step(self, dt: float) -> None:
@@ -204,5 +202,4 @@ class ObstacleSet:
 
     def _store_pose(self, index: int, center: np.ndarray, rotation: np.ndarray) -> None:
         self._obstacles[index]._set_pose(center, rotation)
-        self._centers[index] = center
-        self._rotations[index] = rotation
+        self._pack(index, self._obstacles[index])

@@ -9,25 +9,29 @@ import numpy as np
 from .._jit import jit
 from .._validation import as_scalar
 from ..exceptions import InvalidGeometryError, ShapeError
+from ._geometry import G, U
 from .obstacle import Obstacle
 
 STAR = 2
 
 
 @jit
-def star_boundary(u, parameters, g):
-    """``rho(theta) = radius + amplitude cos(lobes theta) + margin`` and its gradient.
+def star_boundary(work, params, k, shape_at):
+    """``rho(theta) = radius + amplitude cos(lobes theta) + margin`` along ``work[U]``.
 
-    ``parameters = (radius + margin, amplitude, lobes)``. The implicit surface
-    ``|p| - rho(theta(p)) = 0`` has gradient ``u - (rho'(theta) / rho) e_theta``.
+    ``params[k, shape_at:] = (radius + margin, amplitude, lobes)``. The implicit surface
+    ``|p| - rho(theta(p)) = 0`` has gradient ``u - (rho'(theta) / rho) e_theta``, written
+    into ``work[G]``. Returns ``rho``.
     """
-    theta = np.arctan2(u[1], u[0])
-    amplitude = parameters[1]
-    lobes = parameters[2]
-    rho = parameters[0] + amplitude * np.cos(lobes * theta)
+    u0 = work[U, 0]
+    u1 = work[U, 1]
+    theta = np.arctan2(u1, u0)
+    amplitude = params[k, shape_at + 1]
+    lobes = params[k, shape_at + 2]
+    rho = params[k, shape_at] + amplitude * np.cos(lobes * theta)
     slope = -amplitude * lobes * np.sin(lobes * theta) / rho
-    g[0] = u[0] + slope * u[1]
-    g[1] = u[1] - slope * u[0]
+    work[G, 0] = u0 + slope * u1
+    work[G, 1] = u1 - slope * u0
     return rho
 
 

@@ -2,14 +2,22 @@
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from typing import Any, NamedTuple
 
 import numpy as np
 
-from .._validation import as_float_array, as_points, as_scalar, broadcast_batch, check_finite
+from .._validation import (
+    as_float_array,
+    as_points,
+    as_rows,
+    as_scalar,
+    check_finite,
+    restore,
+    same_shapes,
+)
 from ..analysis.discrete import smallest_mass
 from ..exceptions import InvalidParameterError, ShapeError
+from ._point_mass_kernel import EULER, SEMI_IMPLICIT, TRAPEZOID, integrate
 
 
 class PlantState(NamedTuple):
@@ -19,29 +27,11 @@ class PlantState(NamedTuple):
     velocity: np.ndarray
 
 
-def _explicit_euler(x, v, a, dt):
-    # eq:discrete_time_dynamics: both updates use the values at step t
-    return x + dt * v, v + dt * a
-
-
-def _semi_implicit_euler(x, v, a, dt):
-    v_next = v + dt * a
-    return x + dt * v_next, v_next
-
-
-def _trapezoid(x, v, a, dt):
-    # the authors' scripts: position by the mean of old and new velocity
-    v_next = v + dt * a
-    return x + 0.5 * dt * (v + v_next), v_next
-
-
-Integrator = Callable[[np.ndarray, np.ndarray, np.ndarray, float], tuple[np.ndarray, np.ndarray]]
-
-#: Position/velocity update rules by name.
-INTEGRATORS: dict[str, Integrator] = {
-    "euler": _explicit_euler,
-    "semi-implicit": _semi_implicit_euler,
-    "trapezoid": _trapezoid,
+#: Position/velocity update rules by name (see :func:`._point_mass_kernel.integrate`).
+INTEGRATORS: dict[str, int] = {
+    "euler": EULER,
+    "semi-implicit": SEMI_IMPLICIT,
+    "trapezoid": TRAPEZOID,
 }
 
 
@@ -66,33 +56,56 @@ class PointMass:
         self._inverse: np.ndarray | float
         if m.ndim == 0:
             self.mass: float | np.ndarray = float(m)
-            self._inverse = 1.0 / float(m)
         else:
             self.mass = np.array(m)
-            self._inverse = np.linalg.inv(self.mass)
+        self._inverses: dict[int, np.ndarray] = {}
         if integrator not in INTEGRATORS:
             raise InvalidParameterError(
                 f"integrator: expected one of {sorted(INTEGRATORS)}, got {integrator!r}"
             )
         self.integrator = integrator
-        self._update = INTEGRATORS[integrator]
+        self._scheme = INTEGRATORS[integrator]
 
-    def acceleration(self, force: np.ndarray) -> np.ndarray:
+    def _inverse(self, dimension: int) -> np.ndarray:
+        inverse = self._inverses.get(dimension)
+        if inverse is None:
+            if isinstance(self.mass, np.ndarray):
+                if dimension != self.mass.shape[0]:
+                    raise ShapeError(
+                        f"x: expected shape (..., {self.mass.shape[0]}), got (..., {dimension})"
+                    )
+                inverse = np.linalg.inv(self.mass)
+            else:
+                inverse = np.eye(dimension) / self.mass
+            self._inverses[dimension] = inverse
+        return inverse
+
+    def acceleration(self, force: Any) -> np.ndarray:
         """``M^{-1} tau`` [m/s^2]."""
-        if isinstance(self._inverse, float):
-            return self._inverse * force
-        return force @ self._inverse.T
+        fs = as_float_array(force, "force")
+        return fs @ self._inverse(fs.shape[-1]).T
 
     def step(self, x: Any, xdot: Any, force: Any, *, check: bool = True) -> PlantState:
-        """One time step under the total force ``tau_c + tau_e`` [N], shapes ``(..., N)``."""
-        dim = np.shape(x)[-1] if np.ndim(x) else 0
-        if isinstance(self.mass, np.ndarray) and dim != self.mass.shape[0]:
-            raise ShapeError(f"x: expected shape (..., {self.mass.shape[0]}), got {np.shape(x)}")
-        xs = as_points(x, "x", dim, check=check)
-        vs = as_points(xdot, "xdot", dim, check=check)
-        fs = as_points(force, "force", dim, check=check)
-        broadcast_batch((xs, vs, fs), ("x", "xdot", "force"))
-        return PlantState(*self._update(xs, vs, self.acceleration(fs), self.dt))
+        """One time step under the total force ``tau_c + tau_e`` [N], shapes ``(..., N)``.
+
+        ``check=False`` skips the NaN/inf scan (shapes are always checked).
+        """
+        dim = x.shape[-1] if type(x) is np.ndarray and x.ndim else np.shape(x)[-1]
+        xs = as_rows(x, "x", dim)
+        vs = as_rows(xdot, "xdot", dim)
+        fs = as_rows(force, "force", dim)
+        if vs.shape != xs.shape or fs.shape != xs.shape:
+            same_shapes((as_points(x, "x", dim), as_points(xdot, "xdot", dim),
+                         as_points(force, "force", dim)), ("x", "xdot", "force"))  # fmt: skip
+        x_out, v_out = np.empty_like(xs), np.empty_like(vs)
+        inverse = self._inverses.get(dim)
+        if inverse is None:
+            inverse = self._inverse(dim)
+        bad = integrate(xs.shape[0], xs, vs, fs, inverse, self.dt, self._scheme, check, x_out,
+                        v_out)  # fmt: skip
+        if bad >= 0:
+            check_finite((xs, vs, fs)[bad], ("x", "xdot", "force")[bad])
+        return PlantState(restore(x_out, x), restore(v_out, x))
 
     def __repr__(self) -> str:
         return f"PointMass(mass={self.mass}, dt={self.dt}, integrator={self.integrator!r})"
