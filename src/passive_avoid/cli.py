@@ -3,6 +3,7 @@
 * ``reproduce``: every built-in scene of the paper, report + figures + data;
 * ``run SCENE.toml``: one scene file, same outputs;
 * ``check-gains``: the discrete-time bound verdict and the paper's recommended gains;
+* ``panda``: the paper's Franka Panda experiment in MuJoCo (needs ``[sim]``);
 * ``demo``: the qualitative scene, printed (a ten-second smoke test).
 """
 
@@ -33,6 +34,14 @@ def _progress_bar(total: int, description: str):
         leave=True,
         dynamic_ncols=True,
     )
+
+
+def _stderr_line(message: str) -> None:
+    print(f"  {message}", file=sys.stderr)
+
+
+def _stderr_line(message: str) -> None:
+    print(f"  {message}", file=sys.stderr)
 
 
 def _require_matplotlib() -> None:
@@ -66,10 +75,16 @@ def _run_scenes(scene_refs: Sequence[str | Path], args: argparse.Namespace) -> i
     )
     sections: list[str] = []
     extra: dict = {}
-    for hook in getattr(args, "extra_experiments", []):
-        section, summary = hook(args, out)
+    extra_claims = []
+    if getattr(args, "robot", False):
+        from .experiments.robot import run_robot
+
+        print("robot arm (MuJoCo): 3 conditions x trials", file=sys.stderr)
+        section, summary, extra_claims = run_robot(out, args.seed, progress=_stderr_line)
         sections.append(section)
         extra.update(summary)
+        if not extra_claims:
+            print("  skipped: " + section.splitlines()[2], file=sys.stderr)
     elapsed = time.perf_counter() - started
     command = "passive-avoid " + " ".join(shlex.quote(a) for a in sys.argv[1:])
     report = write_outputs(
@@ -82,10 +97,11 @@ def _run_scenes(scene_refs: Sequence[str | Path], args: argparse.Namespace) -> i
         figures=written,
         extra_sections=sections,
         extra_summary=extra,
+        extra_claims=extra_claims,
     )
     from .experiments.claims import check_claims
 
-    claims = [c for r in results for c in check_claims(r)]
+    claims = [c for r in results for c in check_claims(r)] + extra_claims
     print(
         f"\nwrote {report} ({len(claims)} claims: "
         f"{sum(c.holds is True for c in claims)} hold, "
@@ -101,14 +117,16 @@ def _reproduce(args: argparse.Namespace) -> int:
     from .scenes import BUILTIN_SCENES
 
     names = list(BUILTIN_SCENES)
+    choices = [*names, "panda"]
     if args.only:
-        unknown = sorted(set(args.only) - set(names))
+        unknown = sorted(set(args.only) - set(choices))
         if unknown:
             raise SystemExit(
-                f"passive-avoid: --only: unknown scene(s) {', '.join(unknown)}; "
-                f"choose from {', '.join(names)}"
+                f"passive-avoid: --only: unknown experiment(s) {', '.join(unknown)}; "
+                f"choose from {', '.join(choices)}"
             )
         names = [n for n in names if n in args.only]
+    args.robot = not args.only or "panda" in args.only
     return _run_scenes(names, args)
 
 
@@ -190,7 +208,12 @@ def build_parser() -> argparse.ArgumentParser:
         "DIR/figures/*.png|svg, DIR/data/*.csv and DIR/summary.json.",
     )
     _add_outputs(reproduce, "results")
-    reproduce.add_argument("--only", nargs="+", metavar="NAME", help="run only these scenes")
+    reproduce.add_argument(
+        "--only",
+        nargs="+",
+        metavar="NAME",
+        help="run only these experiments (scene names, or 'panda')",
+    )
     reproduce.set_defaults(handler=_reproduce)
 
     run = commands.add_parser(
@@ -214,6 +237,12 @@ def build_parser() -> argparse.ArgumentParser:
     gains.add_argument("--s-follow", type=float, help="damping along the motion [N s/m]")
     gains.add_argument("--s-compliant", type=float, help="compliant damping [N s/m]")
     gains.set_defaults(handler=_check_gains)
+
+    from .plants.panda import cli as panda_cli
+
+    panda = commands.add_parser("panda", help=panda_cli.HELP, description=panda_cli.DESCRIPTION)
+    panda_cli.add_arguments(panda)
+    panda.set_defaults(handler=panda_cli.run)
 
     demo = commands.add_parser("demo", help="print the qualitative scene for both controllers")
     demo.set_defaults(handler=_demo)

@@ -200,6 +200,7 @@ def write_outputs(
     figures: dict[str, list[Path]],
     extra_sections: list[str] | None = None,
     extra_summary: dict[str, Any] | None = None,
+    extra_claims: list[Claim] | None = None,
 ) -> Path:
     """Write ``report.md``, ``summary.json`` and ``data/<scene>.csv``; return the report."""
     out.mkdir(parents=True, exist_ok=True)
@@ -214,6 +215,7 @@ def write_outputs(
             raise RuntimeError(f"runs of {result.scene.name} lack columns {missing}")
         table.to_csv(out / "data" / f"{result.scene.name}.csv")
 
+    claims += extra_claims or []
     now = datetime.now(UTC).strftime("%Y-%m-%d %H:%M UTC")
     lines = [
         "# passive-avoid: reproduction of Huber et al., RA-L 2024",

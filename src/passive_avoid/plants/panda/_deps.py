@@ -27,7 +27,12 @@ class MissingSimulatorError(PassiveAvoidError, ImportError):
 
 def simulation_available() -> bool:
     """Whether ``mujoco`` and ``example-robot-data`` are installed (nothing is imported)."""
-    if importlib.util.find_spec("mujoco") is None:
+    if sys.modules.get("mujoco", False) is None:  # import explicitly blocked
+        return False
+    try:
+        if importlib.util.find_spec("mujoco") is None:
+            return False
+    except (ImportError, ValueError):
         return False
     try:
         importlib.metadata.distribution("example-robot-data")

@@ -62,8 +62,12 @@ class PandaArm:
         self._is_robot_geom = np.zeros(m.ngeom, dtype=bool)
         self._is_robot_geom[self.robot_geoms] = True
         self._contiguous = bool(
-            np.array_equal(self.dof_index, np.arange(m.nv)) and m.nv == len(ARM_JOINTS)
+            np.array_equal(self.dof_index, np.arange(m.nv))
+            and np.array_equal(self.qpos_index, np.arange(m.nq))
+            and m.nv == len(ARM_JOINTS)
         )
+        self._static = mujoco.MjData(m)  # for g(q): same q, zero velocity
+        self._gravity = np.zeros(m.nv)
         self._jacp = np.zeros((3, m.nv))
         self._jacr = np.zeros((3, m.nv))
         self._jacobian = np.zeros((6, len(ARM_JOINTS)))
@@ -103,12 +107,16 @@ class PandaArm:
 
     @property
     def q(self) -> np.ndarray:
-        """Joint positions [rad], (7,)."""
+        """Joint positions [rad], (7,), a copy."""
+        if self._contiguous:
+            return self.data.qpos[:7].copy()
         return self.data.qpos[self.qpos_index]
 
     @property
     def qdot(self) -> np.ndarray:
-        """Joint velocities [rad/s], (7,)."""
+        """Joint velocities [rad/s], (7,), a copy."""
+        if self._contiguous:
+            return self.data.qvel[:7].copy()
         return self.data.qvel[self.dof_index]
 
     def ee_position(self) -> np.ndarray:
@@ -136,8 +144,20 @@ class PandaArm:
         return twist[:3], twist[3:]
 
     def bias(self) -> np.ndarray:
-        """Gravity + Coriolis/centrifugal joint torques ``C qdot + g`` [N m], (7,)."""
-        return self.data.qfrc_bias[self.dof_index].copy()
+        """Gravity + Coriolis/centrifugal joint torques ``C qdot + g`` [N m], (7,), a copy."""
+        if self._contiguous:
+            return self.data.qfrc_bias[:7].copy()
+        return self.data.qfrc_bias[self.dof_index]
+
+    def gravity(self) -> np.ndarray:
+        """Gravity joint torques ``g(q)`` [N m], (7,): the bias at zero velocity."""
+        static = self._static
+        static.qpos[:] = self.data.qpos
+        mujoco.mj_kinematics(self.model, static)
+        mujoco.mj_comPos(self.model, static)
+        mujoco.mj_comVel(self.model, static)  # zero velocity: cvel = 0, cdof_dot = 0
+        mujoco.mj_rne(self.model, static, 0, self._gravity)
+        return self._gravity[self.dof_index].copy()
 
     def mass_matrix(self) -> np.ndarray:
         """Joint-space inertia ``M(q)`` [kg m^2], (7, 7)."""
@@ -147,6 +167,24 @@ class PandaArm:
         except TypeError:  # MuJoCo 3.x: (m, dst, qM)
             mujoco.mj_fullM(self.model, full, self.data.qM)
         return full[np.ix_(self.dof_index, self.dof_index)]
+
+    def solve_mass(self, rows: np.ndarray) -> np.ndarray:
+        """``rows @ M^{-1}`` for ``rows`` of shape (k, 7), from MuJoCo's factorised ``M``.
+
+        Valid after :meth:`forward` (``mj_step1`` factorises the inertia).
+        """
+        rows = np.ascontiguousarray(rows, dtype=np.float64)
+        if rows.ndim != 2 or rows.shape[1] != 7:
+            raise ShapeError(f"rows: expected shape (k, 7), got {rows.shape}")
+        if not self._contiguous:
+            full = np.zeros((rows.shape[0], self.model.nv))
+            full[:, self.dof_index] = rows
+            out = np.empty_like(full)
+            mujoco.mj_solveM(self.model, self.data, out, full)
+            return out[:, self.dof_index]
+        out = np.empty_like(rows)
+        mujoco.mj_solveM(self.model, self.data, out, rows)
+        return out
 
     # -- actuation ---------------------------------------------------------------------
     def apply_torque(self, tau: np.ndarray) -> np.ndarray:

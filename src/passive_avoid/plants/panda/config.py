@@ -35,6 +35,7 @@ class RobotConfig(NamedTuple):
     torque_limits: tuple[float, ...]
     tcp_offset: float
     rest_posture: tuple[float, ...]
+    rest_follows_tcp: bool
 
 
 class TaskConfig(NamedTuple):
@@ -63,6 +64,7 @@ class ControllerConfig(NamedTuple):
     d_alpha: float
     null_stiffness: float
     null_damping: float
+    compensation: str
 
 
 class PushConfig(NamedTuple):
@@ -126,9 +128,10 @@ _ANY: tuple[Check, str] = (lambda v: True, "finite")
 
 
 class _Field(NamedTuple):
-    kind: str  # "float", "int" or "vector"
+    kind: str  # "float", "int", "bool", "choice" or "vector"
     length: int = 0
     check: tuple[Check, str] = _ANY
+    choices: tuple[str, ...] = ()
 
 
 _SCHEMA: dict[str, tuple[type[NamedTuple], dict[str, _Field]]] = {
@@ -146,6 +149,7 @@ _SCHEMA: dict[str, tuple[type[NamedTuple], dict[str, _Field]]] = {
             "torque_limits": _Field("vector", 7, _POSITIVE),
             "tcp_offset": _Field("float", check=_NONNEGATIVE),
             "rest_posture": _Field("vector", 7),
+            "rest_follows_tcp": _Field("bool"),
         },
     ),
     "task": (
@@ -180,6 +184,7 @@ _SCHEMA: dict[str, tuple[type[NamedTuple], dict[str, _Field]]] = {
             "d_alpha": _Field("float", check=_NONNEGATIVE),
             "null_stiffness": _Field("float", check=_NONNEGATIVE),
             "null_damping": _Field("float", check=_NONNEGATIVE),
+            "compensation": _Field("choice", choices=("bias", "gravity")),
         },
     ),
     "push": (
@@ -232,6 +237,14 @@ def _number(value: Any, where: str, *, integer: bool) -> float | int:
 
 def _parse_field(value: Any, field: _Field, where: str) -> Any:
     check, description = field.check
+    if field.kind == "choice":
+        if value not in field.choices:
+            raise SceneFileError(f"{where}: expected one of {list(field.choices)}, got {value!r}")
+        return value
+    if field.kind == "bool":
+        if not isinstance(value, bool):
+            raise SceneFileError(f"{where}: expected true or false, got {value!r}")
+        return value
     if field.kind == "vector":
         if not isinstance(value, list) or len(value) != field.length:
             raise SceneFileError(

@@ -43,7 +43,8 @@ ACTUATOR_PREFIX = "tau_"
 
 ROBOT_RGBA = (0.92, 0.92, 0.95, 1.0)
 CUBE_RGBA = (0.55, 0.36, 0.2, 1.0)
-MARGIN_RGBA = (0.95, 0.6, 0.1, 0.18)
+MARGIN_RGBA = (0.95, 0.6, 0.1, 0.13)
+PEDESTAL_RGBA = (0.4, 0.4, 0.42, 1.0)
 
 
 def _edit_urdf_import(spec: Any, description: Path) -> None:
@@ -66,6 +67,17 @@ def _edit_urdf_import(spec: Any, description: Path) -> None:
 def _add_environment(spec: Any, scene: PandaScene) -> None:
     world = spec.worldbody
     world.add_light(name="top", pos=[0.3, 0.0, 2.5], dir=[0, 0, -1], diffuse=[0.7, 0.7, 0.7])
+    spec.visual.headlight.ambient = [0.35, 0.35, 0.35]
+    spec.visual.headlight.diffuse = [0.55, 0.55, 0.55]
+    spec.add_texture(
+        name="sky",
+        type=mujoco.mjtTexture.mjTEXTURE_SKYBOX,
+        builtin=mujoco.mjtBuiltin.mjBUILTIN_GRADIENT,
+        rgb1=[0.85, 0.88, 0.92],
+        rgb2=[0.55, 0.6, 0.68],
+        width=256,
+        height=256,
+    )
     texture = spec.add_texture(
         name="grid",
         type=mujoco.mjtTexture.mjTEXTURE_2D,
@@ -78,22 +90,48 @@ def _add_environment(spec: Any, scene: PandaScene) -> None:
     material = spec.add_material(name="grid", texrepeat=[8, 8])
     material.textures[mujoco.mjtTextureRole.mjTEXROLE_RGB] = texture.name
     world.add_geom(
-        name="floor", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[2, 2, 0.05], material="grid",
-        contype=1, conaffinity=1,
-    )  # fmt: skip
+        name="floor",
+        type=mujoco.mjtGeom.mjGEOM_PLANE,
+        size=[2, 2, 0.05],
+        material="grid",
+        contype=1,
+        conaffinity=1,
+    )
     obstacle = scene.obstacle
     body = world.add_body(name=OBSTACLE_BODY, pos=list(obstacle.center))
     half = 0.5 * obstacle.side
     body.add_geom(
-        name=CUBE_GEOM, type=mujoco.mjtGeom.mjGEOM_BOX, size=[half] * 3, rgba=CUBE_RGBA,
-        contype=1, conaffinity=1,
-    )  # fmt: skip
+        name=CUBE_GEOM,
+        type=mujoco.mjtGeom.mjGEOM_BOX,
+        size=[half] * 3,
+        rgba=CUBE_RGBA,
+        contype=1,
+        conaffinity=1,
+    )
     # The controller's obstacle is the cube Minkowski-inflated by the margin (rounded);
     # drawn as the enclosing box, which differs from it only at edges and corners.
+    stand = obstacle.center[2] - half  # visual-only pedestal from the floor to the cube
+    if stand > 1e-3:
+        body.add_geom(
+            name="pedestal",
+            type=mujoco.mjtGeom.mjGEOM_BOX,
+            pos=[0, 0, -half - 0.5 * stand],
+            size=[0.25 * half, 0.25 * half, 0.5 * stand],
+            rgba=PEDESTAL_RGBA,
+            contype=0,
+            conaffinity=0,
+            mass=0,
+        )
     body.add_geom(
-        name=MARGIN_GEOM, type=mujoco.mjtGeom.mjGEOM_BOX, size=[half + obstacle.margin] * 3,
-        rgba=MARGIN_RGBA, contype=0, conaffinity=0, group=1, mass=0,
-    )  # fmt: skip
+        name=MARGIN_GEOM,
+        type=mujoco.mjtGeom.mjGEOM_BOX,
+        size=[half + obstacle.margin] * 3,
+        rgba=MARGIN_RGBA,
+        contype=0,
+        conaffinity=0,
+        group=1,
+        mass=0,
+    )
 
 
 def build_spec(scene: PandaScene | None = None) -> Any:

@@ -13,6 +13,9 @@ from typing import Any
 import numpy as np
 
 from ...exceptions import ShapeError
+from ._deps import require_mujoco
+
+mujoco = require_mujoco()
 
 
 def quaternion_to_matrix(quaternion: Any) -> np.ndarray:
@@ -32,33 +35,11 @@ def quaternion_to_matrix(quaternion: Any) -> np.ndarray:
 
 def rotation_vector(rotation: np.ndarray) -> np.ndarray:
     """Axis * angle (angle in ``[0, pi]``) of a rotation matrix, via its quaternion."""
-    r = rotation
-    trace = r[0, 0] + r[1, 1] + r[2, 2]
-    # Shepperd's method: build the quaternion from its largest component (stable).
-    candidates = (trace, r[0, 0], r[1, 1], r[2, 2])
-    k = int(np.argmax(candidates))
-    if k == 0:
-        s = 2.0 * np.sqrt(max(1.0 + trace, 0.0))
-        q = np.array([0.25 * s, (r[2, 1] - r[1, 2]) / s, (r[0, 2] - r[2, 0]) / s,
-                      (r[1, 0] - r[0, 1]) / s])  # fmt: skip
-    elif k == 1:
-        s = 2.0 * np.sqrt(max(1.0 + r[0, 0] - r[1, 1] - r[2, 2], 0.0))
-        q = np.array([(r[2, 1] - r[1, 2]) / s, 0.25 * s, (r[0, 1] + r[1, 0]) / s,
-                      (r[0, 2] + r[2, 0]) / s])  # fmt: skip
-    elif k == 2:
-        s = 2.0 * np.sqrt(max(1.0 - r[0, 0] + r[1, 1] - r[2, 2], 0.0))
-        q = np.array([(r[0, 2] - r[2, 0]) / s, (r[0, 1] + r[1, 0]) / s, 0.25 * s,
-                      (r[1, 2] + r[2, 1]) / s])  # fmt: skip
-    else:
-        s = 2.0 * np.sqrt(max(1.0 - r[0, 0] - r[1, 1] + r[2, 2], 0.0))
-        q = np.array([(r[1, 0] - r[0, 1]) / s, (r[0, 2] + r[2, 0]) / s,
-                      (r[1, 2] + r[2, 1]) / s, 0.25 * s])  # fmt: skip
-    if q[0] < 0:  # the shorter of the two rotations
-        q = -q
-    sine = float(np.linalg.norm(q[1:]))
-    if sine < 1e-15:
-        return np.zeros(3)
-    return q[1:] * (2.0 * np.arctan2(sine, q[0]) / sine)
+    quaternion = np.empty(4)
+    mujoco.mju_mat2Quat(quaternion, np.ascontiguousarray(rotation, dtype=np.float64).reshape(9))
+    out = np.empty(3)
+    mujoco.mju_quat2Vel(out, quaternion, 1.0)  # shortest rotation: angle wrapped to [-pi, pi]
+    return out
 
 
 def orientation_error(desired: np.ndarray, rotation: np.ndarray) -> np.ndarray:

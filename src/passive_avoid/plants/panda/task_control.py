@@ -13,11 +13,15 @@ ObstacleAwareController` or :class:`~passive_avoid.control.VelocityPreservingCon
   to joint torques by the transpose, ``tau = J^T F`` (virtual work; the authors' lab code
   does this too); ``J^+`` would map a *velocity* to joint velocities.
 * ``N tau_0`` keeps the redundant seventh DoF in check: ``tau_0 = k (q_rest - q) - d qdot``
-  projected by the static null-space projector ``N = I - J^T (J J^T)^{-1} J`` (so that
-  ``J N = 0``), a joint-space spring-damper toward the ready posture that exerts no
-  static force at the TCP.
-* ``C qdot + g`` (MuJoCo's ``qfrc_bias``) compensates gravity and Coriolis forces, so the
-  closed loop is the paper's eq:robot_dynamics with ``tau_c = D (f - xdot)`` in task space.
+  projected by the dynamically consistent null-space projector
+  ``N = I - J^T Lambda J M^{-1}``, ``Lambda = (J M^{-1} J^T)^{-1}`` (Khatib), so that the
+  posture torque causes no TCP acceleration and does not pollute ``D (f - xdot)``.
+  ``q_rest`` is the Franka ready pose turned about the base toward the TCP
+  (``q_1 += phi``, ``q_7 += phi``, ``phi = atan2(x_2, x_1)``): the top-down pose at the
+  TCP's azimuth, the natural posture for a top-down hand.
+* ``C qdot + g`` (MuJoCo's ``qfrc_bias``) compensates gravity and Coriolis forces
+  (``compensation="bias"``, SPEC 5); ``compensation="gravity"`` compensates ``g`` only,
+  the paper's eq:control_command, leaving ``C qdot`` in the plant (eq:robot_dynamics).
 
 Nothing is stored on the object between calls; each call returns a :class:`TaskCommand`.
 """
@@ -31,7 +35,7 @@ import numpy as np
 from ..._validation import as_scalar
 from ...avoidance import ModulationAvoider, VelocityField
 from ...control import DampingController
-from ...exceptions import ShapeError
+from ...exceptions import InvalidParameterError, ShapeError
 from ...obstacles import ObstacleSet
 from .arm import PandaArm
 from .orientation import orientation_error, quaternion_to_matrix
@@ -71,9 +75,14 @@ class TaskSpaceController:
         orientation: Desired TCP orientation quaternion (w, x, y, z).
         p_alpha: Orientation stiffness [N m/rad] (paper: 5.5).
         d_alpha: Orientation damping [N m s/rad].
-        rest_posture: Null-space rest configuration [rad], (7,).
+        rest_posture: Null-space rest configuration at azimuth 0 [rad], (7,).
+        rest_follows_tcp: Turn ``rest_posture`` toward the TCP's azimuth (see above).
         null_stiffness: Null-space stiffness toward ``rest_posture`` [N m/rad].
         null_damping: Null-space joint damping [N m s/rad].
+        compensation: ``"bias"`` adds ``C(q, qdot) qdot + g(q)`` (SPEC 5, the default);
+            ``"gravity"`` adds ``g(q)`` only, the paper's eq:control_command
+            (``tau_c = g + D (f - xdot)``) with the Coriolis forces left in the plant
+            (eq:robot_dynamics), as on a Franka, whose firmware compensates gravity.
     """
 
     def __init__(
@@ -86,8 +95,10 @@ class TaskSpaceController:
         p_alpha: float,
         d_alpha: float,
         rest_posture: Any,
+        rest_follows_tcp: bool = True,
         null_stiffness: float,
         null_damping: float,
+        compensation: str = "bias",
     ) -> None:
         if not isinstance(damping, DampingController):
             raise ShapeError(
@@ -107,8 +118,14 @@ class TaskSpaceController:
         self.rest_posture = np.asarray(rest_posture, dtype=np.float64).copy()
         if self.rest_posture.shape != (7,):
             raise ShapeError(f"rest_posture: expected shape (7,), got {self.rest_posture.shape}")
+        self.rest_follows_tcp = bool(rest_follows_tcp)
         self.null_stiffness = as_scalar(null_stiffness, "null_stiffness", nonnegative=True)
         self.null_damping = as_scalar(null_damping, "null_damping", nonnegative=True)
+        if compensation not in ("bias", "gravity"):
+            raise InvalidParameterError(
+                f"compensation: expected 'bias' or 'gravity', got {compensation!r}"
+            )
+        self.compensation = compensation
 
     def command(self, arm: PandaArm) -> TaskCommand:
         """The torque law at the arm's current state (call after ``arm.forward()``)."""
@@ -131,8 +148,26 @@ class TaskSpaceController:
         rotation = arm.data.site_xmat[arm.site_id].reshape(3, 3)
         e_rot = orientation_error(self.desired_rotation, rotation)
         wrench = np.concatenate([force, self.p_alpha * e_rot - self.d_alpha * omega])
-        posture = self.null_stiffness * (self.rest_posture - q) - self.null_damping * qdot
-        # N tau_0 with N = I - J^T (J J^T)^{-1} J, without forming N.
-        null = posture - jacobian.T @ np.linalg.solve(jacobian @ jacobian.T, jacobian @ posture)
-        torque = jacobian.T @ wrench + null + arm.data.qfrc_bias[arm.dof_index]
+        torque = jacobian.T @ wrench + self._null_space(arm, jacobian, x, q, qdot)
+        torque += arm.bias() if self.compensation == "bias" else arm.gravity()
         return TaskCommand(torque, force, f, x, xdot, e_rot, margin_distance)
+
+    def rest_configuration(self, x: np.ndarray) -> np.ndarray:
+        """``q_rest`` for the TCP at ``x`` (the ready pose turned to the TCP's azimuth)."""
+        rest = self.rest_posture.copy()
+        if self.rest_follows_tcp:
+            azimuth = float(np.arctan2(x[1], x[0]))
+            rest[0] += azimuth
+            rest[6] += azimuth
+        return rest
+
+    def _null_space(
+        self, arm: PandaArm, jacobian: np.ndarray, x: np.ndarray, q: np.ndarray, qdot: np.ndarray
+    ) -> np.ndarray:
+        """``N tau_0`` with the dynamically consistent ``N`` (not formed explicitly)."""
+        posture = self.null_stiffness * (self.rest_configuration(x) - q)
+        posture -= self.null_damping * qdot
+        # rows of J M^{-1} (M is factorised by mj_step1); then Lambda^{-1} = J M^{-1} J^T.
+        j_minv = arm.solve_mass(jacobian)
+        task_part = np.linalg.solve(j_minv @ jacobian.T, j_minv @ posture)
+        return posture - jacobian.T @ task_part
