@@ -4,6 +4,7 @@
 * ``run SCENE.toml``: one scene file, same outputs;
 * ``check-gains``: the discrete-time bound verdict and the paper's recommended gains;
 * ``panda``: the paper's Franka Panda experiment in MuJoCo (needs ``[sim]``);
+* ``verify``: the paper's guarantees as executable checks, with a report;
 * ``demo``: the qualitative scene, printed (a ten-second smoke test).
 """
 
@@ -160,6 +161,30 @@ def _check_gains(args: argparse.Namespace) -> int:
     return 0 if verdict.stable else 1
 
 
+def _verify(args: argparse.Namespace) -> int:
+    from .verify import DEFAULT_SCENES, verify, write_report
+
+    started = time.perf_counter()
+    scenes = args.scenes or list(DEFAULT_SCENES)
+    verification = verify(
+        scenes,
+        samples=args.samples,
+        seed=args.seed,
+        progress=lambda name: print(f"verifying {name} ...", file=sys.stderr),
+    )
+    command = "passive-avoid " + " ".join(shlex.quote(a) for a in sys.argv[1:])
+    path = write_report(verification, Path(args.out), command)
+    results = verification.results
+    print(
+        f"wrote {path}: {len(results)} checks, {len(verification.unexpected)} unexpected "
+        f"({time.perf_counter() - started:.1f} s)"
+    )
+    for r in results:
+        flag = "ok " if r.as_expected else "!! "
+        print(f"  {flag}{r.outcome:<5} (expected {r.expected:<5}) {r.check}: {r.subject}")
+    return 0 if not verification.unexpected else 1
+
+
 def _demo(args: argparse.Namespace) -> int:
     from .experiments import run_scene
     from .scenes import load_scene
@@ -237,6 +262,24 @@ def build_parser() -> argparse.ArgumentParser:
     gains.add_argument("--s-follow", type=float, help="damping along the motion [N s/m]")
     gains.add_argument("--s-compliant", type=float, help="compliant damping [N s/m]")
     gains.set_defaults(handler=_check_gains)
+
+    check = commands.add_parser(
+        "verify",
+        help="check the paper's guarantees on scenes and write a report",
+        description="Passivity, energy balance / BIBO, discrete bound, collision lemma and "
+        "continuity checks; writes DIR/verification.md and .json. Exit code 1 if any check "
+        "does not come out as expected.",
+    )
+    check.add_argument(
+        "scenes",
+        nargs="*",
+        metavar="SCENE",
+        help="scene files or built-in names (default: the paper's scenes)",
+    )
+    check.add_argument("--samples", type=int, default=2000, help="states sampled per scene")
+    check.add_argument("--seed", type=int, default=0, help="seed of the sampling")
+    check.add_argument("--out", default="results/verify", help="output folder")
+    check.set_defaults(handler=_verify)
 
     from .plants.panda import cli as panda_cli
 

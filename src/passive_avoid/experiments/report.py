@@ -109,10 +109,13 @@ def _holds(value: bool | None) -> str:
 def _claims_table(claims: list[Claim]) -> list[str]:
     lines = ["| experiment | paper says | we measure | holds? | note |", "|---|---|---|---|---|"]
     for c in claims:
-        lines.append(
-            f"| {c.experiment} | {c.paper} | {c.measured} | {_holds(c.holds)} | {c.note} |"
-        )
+        lines.append(table_row([c.experiment, c.paper, c.measured, _holds(c.holds), c.note]))
     return lines
+
+
+def table_row(cells: list[str]) -> str:
+    """A Markdown table row; pipes inside cells (``|n|``) are escaped."""
+    return "| " + " | ".join(str(cell).replace("|", "\\|") for cell in cells) + " |"
 
 
 def _sweep_table(result: SceneResult) -> list[str]:
