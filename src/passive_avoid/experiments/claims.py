@@ -36,9 +36,13 @@ def _fmt(row: LevelSummary, unit: str = "m") -> str:
     return f"{row.mean:+.3f} {unit} [{row.ci_low:+.3f}, {row.ci_high:+.3f}]"
 
 
+#: Note on a claim whose 95 % interval straddles zero.
+SEED_DEPENDENT = "95 % CI includes 0: at this number of epochs the verdict depends on the seed"
+
+
 def _significance(row: LevelSummary, sign: int) -> str:
     inside = row.ci_high < 0 if sign < 0 else row.ci_low > 0
-    return "" if inside else "95 % CI includes 0"
+    return "" if inside else SEED_DEPENDENT
 
 
 def _qualitative(result: SceneResult) -> list[Claim]:

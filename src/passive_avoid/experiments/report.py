@@ -12,7 +12,7 @@ from typing import Any
 import numpy as np
 
 from .. import __version__
-from .claims import Claim, check_claims
+from .claims import SEED_DEPENDENT, Claim, check_claims
 from .runner import SceneResult
 
 #: Columns of ``data/<scene>.csv`` by experiment kind (documented in docs/results.md).
@@ -111,6 +111,22 @@ def _claims_table(claims: list[Claim]) -> list[str]:
     for c in claims:
         lines.append(table_row([c.experiment, c.paper, c.measured, _holds(c.holds), c.note]))
     return lines
+
+
+def _failures(claims: list[Claim], epochs: int) -> list[str]:
+    lines = [
+        f"- **{c.experiment}**: {c.paper} We measure {c.measured}."
+        + (f" ({c.note})" if c.note else "")
+        for c in claims
+        if c.holds is False
+    ]
+    shaky = [c for c in claims if c.holds and c.note == SEED_DEPENDENT]
+    for c in shaky:
+        lines.append(
+            f"- **{c.experiment}** (seed-dependent at {epochs} epochs): {c.paper} "
+            f"We measure {c.measured}; run `--epochs 1000` for a firm verdict."
+        )
+    return lines or ["- Every claim holds at this number of epochs."]
 
 
 def table_row(cells: list[str]) -> str:
@@ -236,6 +252,10 @@ def write_outputs(
         "",
         f"{sum(c.holds is True for c in claims)} of {len(claims)} claims hold; "
         f"{sum(c.holds is False for c in claims)} do not.",
+        "",
+        "## Where the paper does not hold",
+        "",
+        *_failures(claims, epochs),
         "",
         "## Where our readings change numbers relative to the authors'",
         "",
