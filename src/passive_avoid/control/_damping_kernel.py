@@ -188,17 +188,23 @@ def copy_geometry(gamma, normal, p, g, nrm):
             nrm[o, i] = normal[p, o, i]
 
 
+@jit
+def state_scratch(k, n):
+    """Scratch for one state on precomputed geometry: ``(gamma (K), weights (K),
+    normal (K, N), basis (3, N))`` carved from one allocation."""
+    buffer = np.empty(2 * k + (k + 3) * n)
+    normal, at = carve(buffer, 2 * k, k, n)
+    basis, _ = carve(buffer, at, 3, n)
+    return buffer[:k], buffer[k : 2 * k], normal, basis
+
+
 @batch_kernel
 def forces_from_geometry(gamma, normal, f, xdot, controller, out):
     """:func:`damping_force` on precomputed geometry ``gamma (M, K)``, ``normal (M, K, N)``."""
     m, n = f.shape
     k = gamma.shape[1]
     for c in prange(chunks(m)):
-        buffer = np.empty(2 * k + (k + 3) * n)
-        g = buffer[:k]
-        weights = buffer[k : 2 * k]
-        nrm, at = carve(buffer, 2 * k, k, n)
-        basis, _ = carve(buffer, at, 3, n)
+        g, weights, nrm, basis = state_scratch(k, n)
         for p in range(c * CHUNK, min(m, (c + 1) * CHUNK)):
             copy_geometry(gamma, normal, p, g, nrm)
             damping_force(g, nrm, f, xdot, p, controller, weights, basis, out)
@@ -210,11 +216,7 @@ def damping_matrices(gamma, normal, f, xdot, params, out):
     m, n = f.shape
     k = gamma.shape[1]
     for c in prange(chunks(m)):
-        buffer = np.empty(2 * k + (k + 3) * n)
-        g = buffer[:k]
-        weights = buffer[k : 2 * k]
-        nrm, at = carve(buffer, 2 * k, k, n)
-        basis, _ = carve(buffer, at, 3, n)
+        g, weights, nrm, basis = state_scratch(k, n)
         for p in range(c * CHUNK, min(m, (c + 1) * CHUNK)):
             copy_geometry(gamma, normal, p, g, nrm)
             a, b, cc, d, _, _, _, _, _, _ = damping_coefficients(
@@ -231,11 +233,7 @@ def diagnostics(gamma, normal, f, xdot, params, matrices, vectors, scalars):
     m, n = f.shape
     k = gamma.shape[1]
     for c in prange(chunks(m)):
-        buffer = np.empty(2 * k + (k + 3) * n)
-        g = buffer[:k]
-        weights = buffer[k : 2 * k]
-        nrm, at = carve(buffer, 2 * k, k, n)
-        basis, _ = carve(buffer, at, 3, n)
+        g, weights, nrm, basis = state_scratch(k, n)
         for p in range(c * CHUNK, min(m, (c + 1) * CHUNK)):
             copy_geometry(gamma, normal, p, g, nrm)
             a, b, cc, d, w, w_p, g_min, n_norm, s_1, s_cb = damping_coefficients(

@@ -10,38 +10,31 @@ from pathlib import Path
 
 import numpy as np
 
+from .._plotting import (
+    BLUE,
+    DARK,
+    GREEN,
+    GREY,
+    ORANGE,
+    REDDISH_PURPLE,
+    VERMILLION,
+    pyplot,
+)
 from ..analysis import non_passive_region
 from ..avoidance import ModulationAvoider
 from ..control import ObstacleAwareController, orthonormal_basis
 from ..obstacles import ObstacleSet
 from .runner import SceneResult
 
-BASELINE = "#D55E00"
-OURS = "#0072B2"
-UNDISTURBED = "#7F7F7F"
-DISTURBANCE = "#CC79A7"
-OBSTACLE = "#4D4D4D"
+BASELINE = VERMILLION
+OURS = BLUE
+UNDISTURBED = GREY
+DISTURBANCE = REDDISH_PURPLE
+OBSTACLE = DARK
 COLORS = {"baseline": BASELINE, "obstacle_aware": OURS}
 LABELS = {"baseline": "velocity-preserving (baseline)", "obstacle_aware": "obstacle-aware (ours)"}
-GAIN_COLORS = ["#009E73", "#0072B2", "#000000", "#E69F00", "#D55E00", "#CC79A7"]
-
-
-def _pyplot():
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    plt.rcParams.update(
-        {
-            "figure.dpi": 110,
-            "savefig.dpi": 150,
-            "font.size": 9,
-            "axes.spines.top": False,
-            "axes.spines.right": False,
-        }
-    )
-    return plt
+GAIN_COLORS = [GREEN, BLUE, "#000000", ORANGE, VERMILLION, REDDISH_PURPLE]
+_pyplot = pyplot
 
 
 def _save(fig, out: Path, name: str) -> list[Path]:

@@ -13,53 +13,10 @@ import numpy as np
 
 from .. import __version__
 from .claims import SEED_DEPENDENT, Claim, check_claims
-from .runner import SceneResult
+from .runner import RUN_COLUMNS, SceneResult
 
 #: Columns of ``data/<scene>.csv`` by experiment kind (documented in docs/results.md).
-CSV_COLUMNS = {
-    "disturbance": [
-        "scene",
-        "controller",
-        "condition",
-        "start",
-        "start_label",
-        "epoch",
-        "seed",
-        "min_distance",
-        "collided",
-        "max_force",
-        "final_distance",
-        "closest_time",
-    ],
-    "noise_sweep": [
-        "scene",
-        "controller",
-        "noise",
-        "level",
-        "epoch",
-        "seed",
-        "min_distance",
-        "collided",
-        "max_force",
-        "final_distance",
-        "closest_time",
-    ],
-    "gain_sweep": [
-        "scene",
-        "controller",
-        "integrator",
-        "gain_factor",
-        "s_follow",
-        "s_compliant",
-        "spectral_radius",
-        "initial_error",
-        "error_after_one_step",
-        "final_error",
-        "final_apparent_error",
-        "final_distance",
-        "behaviour",
-    ],
-}
+CSV_COLUMNS = {kind: list(columns) for kind, columns in RUN_COLUMNS.items()}
 
 READINGS_THAT_CHANGE_NUMBERS = [
     "**w_p (narrow-passage weight).** The paper's printed `w_p = min(1, |n|^2 + dGamma^2)` "

@@ -30,6 +30,17 @@ EXAMPLE_RUNS = 10
 
 Progress = Callable[[int], None]
 
+#: Columns of the run table (and of ``data/<scene>.csv``) by experiment kind.
+RUN_COLUMNS = {
+    "disturbance": ("scene", "controller", "condition", "start", "start_label", "epoch", "seed",
+                    "min_distance", "collided", "max_force", "final_distance", "closest_time"),
+    "noise_sweep": ("scene", "controller", "noise", "level", "epoch", "seed", "min_distance",
+                    "collided", "max_force", "final_distance", "closest_time"),
+    "gain_sweep": ("scene", "controller", "integrator", "gain_factor", "s_follow", "s_compliant",
+                   "spectral_radius", "initial_error", "error_after_one_step", "final_error",
+                   "final_apparent_error", "final_distance", "behaviour"),
+}  # fmt: skip
+
 
 class LevelSummary(NamedTuple):
     """Statistics of the minimum distance over the runs of one controller and level."""
@@ -111,6 +122,23 @@ def _ticker(progress: Progress | None):
     return lambda step, steps: progress(1)
 
 
+def _simulate(scene: Scene, spec, x0, v0, seed: int, progress: Progress | None, **options):
+    """One batched run of controller ``spec`` in a fresh copy of the scene."""
+    obstacles = scene.build_obstacles()
+    return simulate(
+        spec.build(obstacles),
+        scene.dynamics.build(obstacles),
+        scene.build_plant(),
+        x0,
+        v0,
+        steps=scene.plant.steps,
+        obstacles=obstacles,
+        seed=seed,
+        progress=_ticker(progress),
+        **options,
+    )
+
+
 def _level_summary(controller: str, level: float, metrics_rows, seed: int) -> LevelSummary:
     distances, collided, forces = metrics_rows
     stats = summarize(distances, seed=seed)
@@ -143,40 +171,12 @@ def _disturbance(scene: Scene, seed: int, progress: Progress | None) -> SceneRes
         Impulse(step, forces[step]) for step in np.unique([d.step for d in scene.disturbances])
     ]
     attractor = _attractor(scene)
-    columns: dict[str, list[Any]] = {
-        k: []
-        for k in (
-            "scene",
-            "controller",
-            "condition",
-            "start",
-            "start_label",
-            "epoch",
-            "seed",
-            "min_distance",
-            "collided",
-            "max_force",
-            "final_distance",
-            "closest_time",
-        )
-    }
+    columns: dict[str, list[Any]] = {k: [] for k in RUN_COLUMNS["disturbance"]}
     levels, trajectories = [], {}
     labels = scene.start.labels or tuple(f"start {i}" for i in range(count))
     for spec in scene.controllers:
         for condition, kicks in (("disturbed", impulses), ("undisturbed", [])):
-            obstacles = scene.build_obstacles()
-            result = simulate(
-                spec.build(obstacles),
-                scene.dynamics.build(obstacles),
-                scene.build_plant(),
-                starts,
-                velocities,
-                steps=scene.plant.steps,
-                obstacles=obstacles,
-                impulses=kicks,
-                seed=seed,
-                progress=_ticker(progress),
-            )
+            result = _simulate(scene, spec, starts, velocities, seed, progress, impulses=kicks)
             trajectories[f"{spec.name}/{condition}"] = result
             metrics = run_metrics(result, attractor)
             for i in range(count):
@@ -226,20 +226,7 @@ def _noise_sweep(scene: Scene, epochs: int, seed: int, progress: Progress | None
     noise = {f"{experiment.noise}_noise": level_of_run}
     tables, summaries, trajectories = [], [], {}
     for spec in scene.controllers:
-        obstacles = scene.build_obstacles()
-        result = simulate(
-            spec.build(obstacles),
-            scene.dynamics.build(obstacles),
-            scene.build_plant(),
-            x0,
-            v0,
-            steps=scene.plant.steps,
-            obstacles=obstacles,
-            seed=seed,
-            store_states=keep,
-            progress=_ticker(progress),
-            **noise,
-        )
+        result = _simulate(scene, spec, x0, v0, seed, progress, store_states=keep, **noise)
         trajectories[spec.name] = result
         metrics = run_metrics(result, attractor)
         tables.append(
@@ -323,24 +310,7 @@ def _gain_sweep(scene: Scene, seed: int, progress: Progress | None) -> SceneResu
     attractor = _attractor(scene)
     has_attractor = isinstance(field, LinearAttractor | RotatedLinear | ModulationAvoider)
     gains, trajectories = [], {}
-    columns: dict[str, list[Any]] = {
-        k: []
-        for k in (
-            "scene",
-            "controller",
-            "integrator",
-            "gain_factor",
-            "s_follow",
-            "s_compliant",
-            "spectral_radius",
-            "initial_error",
-            "error_after_one_step",
-            "final_error",
-            "final_apparent_error",
-            "final_distance",
-            "behaviour",
-        )
-    }
+    columns: dict[str, list[Any]] = {k: [] for k in RUN_COLUMNS["gain_sweep"]}
     for integrator in experiment.integrators or (scene.plant.integrator,):
         plant = PointMass(scene.plant.mass, scene.plant.dt, integrator)
         scale = plant.smallest_mass / plant.dt

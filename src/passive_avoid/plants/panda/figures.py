@@ -17,38 +17,22 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from ..._plotting import BLUE, DARK, GREY, ORANGE, REDDISH_PURPLE, VERMILLION, pyplot
 from .conditions import CONDITION_NAMES
 
 if TYPE_CHECKING:  # pragma: no cover
     from .experiment import PandaResults
 
-COLORS = {"obstacle-aware": "#0072B2", "velocity-preserving": "#D55E00", "undisturbed": "#7F7F7F"}
+COLORS = {"obstacle-aware": BLUE, "velocity-preserving": VERMILLION, "undisturbed": GREY}
 LABELS = {
     "obstacle-aware": "obstacle-aware (ours), pushed",
     "velocity-preserving": "velocity-preserving (baseline), pushed",
     "undisturbed": "undisturbed (obstacle-aware)",
 }
-PUSH_COLOR = "#CC79A7"
-CUBE_COLOR = "#4D4D4D"
-MARGIN_COLOR = "#E69F00"
-
-
-def _pyplot():
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    plt.rcParams.update(
-        {
-            "figure.dpi": 110,
-            "savefig.dpi": 150,
-            "font.size": 9,
-            "axes.spines.top": False,
-            "axes.spines.right": False,
-        }
-    )
-    return plt
+PUSH_COLOR = REDDISH_PURPLE
+CUBE_COLOR = DARK
+MARGIN_COLOR = ORANGE
+_pyplot = pyplot
 
 
 def _rounded_square(center: np.ndarray, half: float, radius: float) -> np.ndarray:
