@@ -60,3 +60,100 @@ def random_scene(rng: np.random.Generator, n: int, count: int) -> pa.ObstacleSet
         [random_obstacle(rng, n, kinds[int(rng.integers(len(kinds)))]) for _ in range(count)],
         dimension=n,
     )
+
+
+def varied_obstacle(rng: np.random.Generator, n: int, kind: str) -> pa.Obstacle:
+    """A random obstacle of ``kind`` ("ellipsoid", "cuboid", "ray" (a cuboid with the ray
+    distance) or "star"): random center, rotation, margin (also negative), reference
+    point and distance scaling R0."""
+    center = rng.uniform(-3.0, 3.0, n)
+    r0 = float(10.0 ** rng.uniform(-1.0, 1.0))
+    rotation = float(rng.uniform(0.0, 2 * np.pi)) if n == 2 and rng.uniform() < 0.5 else None
+    if rotation is None:
+        rotation = random_rotation(rng, n)
+    if kind == "star":
+        radius = float(rng.uniform(0.3, 1.2))
+        amplitude = float(rng.uniform(-0.9, 0.9)) * radius
+        margin = float(rng.uniform(-0.5, 1.0)) * (radius - abs(amplitude)) * 0.5
+        return pa.StarShape(
+            center,
+            radius,
+            amplitude,
+            int(rng.integers(1, 9)),
+            rotation=float(rng.uniform(0.0, 2 * np.pi)),
+            margin=margin,
+            distance_scaling=r0,
+        )
+    sizes = rng.uniform(0.2, 1.5, n)
+    if kind == "ellipsoid":
+        margin = float(rng.uniform(-0.5, 1.0)) * 0.5 * sizes.min()
+        reference = rng.uniform(-0.9, 0.9, n) * (sizes + margin) / np.sqrt(n)
+        return pa.Ellipsoid(
+            center,
+            sizes,
+            rotation=rotation,
+            margin=margin,
+            reference_point=reference,
+            distance_scaling=r0,
+        )
+    margin = float(rng.uniform(-0.5, 1.0)) * 0.25 * sizes.min()
+    core = 0.5 * sizes + min(margin, 0.0)
+    return pa.Cuboid(
+        center,
+        sizes,
+        rotation=rotation,
+        margin=margin,
+        reference_point=rng.uniform(-0.9, 0.9, n) * core,
+        distance_scaling=r0,
+        distance="ray" if kind == "ray" else "euclidean",
+    )
+
+
+def with_velocity(obstacle: pa.Obstacle, velocity: np.ndarray, rng) -> pa.Obstacle:
+    """A copy of ``obstacle`` moving with ``velocity`` (plus a random angular velocity in
+    2-D and 3-D)."""
+    n = obstacle.dimension
+    angular = None if n > 3 else rng.standard_normal(1 if n == 2 else 3)
+    common = dict(
+        rotation=obstacle.rotation,
+        margin=obstacle.margin,
+        distance_scaling=obstacle.distance_scaling,
+        linear_velocity=velocity,
+        angular_velocity=angular,
+    )
+    if isinstance(obstacle, pa.Ellipsoid):
+        return pa.Ellipsoid(
+            obstacle.center,
+            obstacle.semi_axes,
+            reference_point=obstacle.local_reference_point,
+            **common,
+        )
+    if isinstance(obstacle, pa.Cuboid):
+        return pa.Cuboid(
+            obstacle.center,
+            obstacle.axes_lengths,
+            distance=obstacle.distance_mode,
+            reference_point=obstacle.local_reference_point,
+            **common,
+        )
+    common["rotation"] = 0.0
+    return pa.StarShape(
+        obstacle.center, obstacle.radius, obstacle.amplitude, obstacle.n_lobes, **common
+    )
+
+
+def surface_point(obstacle: pa.Obstacle, direction: np.ndarray) -> np.ndarray:
+    """The point on the obstacle's surface along ``direction`` from its reference point
+    (bisection on Gamma of that obstacle alone), as close to Gamma = 1 as floats allow."""
+    single = pa.ObstacleSet([obstacle])
+    origin = obstacle.reference_point
+    lo, hi = 0.0, 50.0
+    for _ in range(200):
+        mid = 0.5 * (lo + hi)
+        if mid in (lo, hi):
+            break
+        if single.gamma(origin + mid * direction)[0] > 1.0:
+            hi = mid
+        else:
+            lo = mid
+    return origin + lo * direction

@@ -20,6 +20,17 @@ class ShapeError(InvalidInputError):
     """An array argument has the wrong shape (or the batch shapes do not match)."""
 
 
+class DTypeError(ShapeError):
+    """An array argument is not made of real numbers: complex, bool, string, bytes, object
+    (including ``None``), datetime or structured dtypes.
+
+    Real input of any float or integer dtype, byte order and memory layout is accepted and
+    converted to float64. Bool arrays are rejected rather than read as 0/1 (a mask passed
+    where a state is expected is a bug). A subclass of :class:`ShapeError`, which earlier
+    versions raised for non-numeric input.
+    """
+
+
 class NonFiniteError(InvalidInputError):
     """An array argument contains NaN or +-inf, or values too large to be physical."""
 

@@ -8,13 +8,22 @@ in the same array operations; noise levels may differ per agent.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterable, Sequence
 from typing import Any, NamedTuple
 
 import numpy as np
 
 from ._closed_loop_kernel import closed_loop_step
-from ._validation import as_float_array, as_points, check_finite
+from ._validation import (
+    as_count,
+    as_flag,
+    as_float_array,
+    as_points,
+    behaved,
+    check_finite,
+    describe,
+    infer_dimension,
+)
 from .analysis.discrete import check_discrete_stability
 from .avoidance import ModulationAvoider, as_velocity_field
 from .avoidance._base_kernel import GIVEN
@@ -76,21 +85,53 @@ def _noise_levels(value: Any, batch: int, name: str) -> np.ndarray | None:
         raise ShapeError(f"{name}: expected a scalar or shape ({batch},), got {levels.shape}")
     if np.any(levels < 0):
         raise InvalidParameterError(f"{name}: standard deviations must be >= 0")
-    return levels[:, None] if np.any(levels > 0) else None
+    return np.array(levels[:, None], order="C") if np.any(levels > 0) else None
 
 
 def _impulse_table(impulses: Sequence[Impulse], steps: int, batch: int, dim: int):
+    if isinstance(impulses, Impulse) or not isinstance(impulses, Iterable):
+        raise InvalidParameterError(
+            f"impulses: expected a sequence of Impulse(step, force), got {describe(impulses)}"
+        )
     table: dict[int, np.ndarray] = {}
     for index, impulse in enumerate(impulses):
-        step = int(impulse.step)
-        if not 0 <= step < steps:
+        try:
+            raw_step, raw_force = impulse
+        except (TypeError, ValueError) as error:
+            raise InvalidParameterError(
+                f"impulses[{index}]: expected an Impulse(step, force), got {describe(impulse)}"
+            ) from error
+        step = as_count(raw_step, f"impulses[{index}].step")
+        if not step < steps:
             raise InvalidParameterError(
                 f"impulses[{index}].step: {step} is outside the simulated steps 0..{steps - 1}"
             )
-        force = as_points(impulse.force, f"impulses[{index}].force", dim)
+        name = f"impulses[{index}].force"
+        force = as_points(raw_force, name, dim)
+        if force.shape != (dim,) and force.shape != (batch, dim):
+            raise ShapeError(
+                f"{name}: expected shape ({dim},) or ({batch}, {dim}), got {tuple(force.shape)}"
+            )
         force = np.broadcast_to(force, (batch, dim))
         table[step] = np.ascontiguousarray(table.get(step, 0.0) + force)
     return table
+
+
+def _check_dimensions(dim: int, controller, plant: PointMass, obstacles) -> None:
+    """Every part of a simulation must live in the dimension of the states."""
+    parts = [("obstacles", obstacles)]
+    if isinstance(controller, ObstacleAwareController):
+        parts.append(("controller.obstacles", controller.obstacles))
+    for name, part in parts:
+        if part is not None and part.dimension != dim:
+            raise ShapeError(
+                f"{name}: dimension {part.dimension} does not match the states' dimension {dim}"
+            )
+    if isinstance(plant.mass, np.ndarray) and plant.mass.shape != (dim, dim):
+        raise ShapeError(
+            f"plant: mass matrix of shape {plant.mass.shape} does not match the states' "
+            f"dimension {dim}"
+        )
 
 
 def _shared_obstacles(field, controller, recorded) -> ObstacleSet | bool | None:
@@ -134,7 +175,7 @@ def _run_fused(controller, field, plant, obstacle_set, x, v, steps, sigma_v, sig
     for t in range(steps):
         if storing:
             positions[t], velocities[t] = x[keep], v[keep]
-        given = empty if compiled else np.ascontiguousarray(base.evaluate(x), dtype=np.float64)
+        given = empty if compiled else behaved(np.asarray(base.evaluate(x), dtype=np.float64))
         seen = v if sigma_m is None else v + sigma_m * rng.standard_normal(x.shape)
         noise_v = empty if sigma_v is None else rng.standard_normal(x.shape)
         noise_x = empty if sigma_x is None else rng.standard_normal(x.shape)
@@ -182,7 +223,7 @@ def _run_general(controller, field, plant, obstacles, shared, x, v, steps, sigma
         else:
             f = np.asarray(field.evaluate(x), dtype=np.float64)
         seen = v if sigma_m is None else v + sigma_m * rng.standard_normal(x.shape)
-        force = controller._force(x, seen, np.ascontiguousarray(f), geometry)
+        force = controller._force(x, seen, behaved(f), geometry)
         if storing:
             desired[t], forces[t] = f[keep], force[keep]
         force_norm[t] = np.sqrt(np.einsum("ij,ij->i", force, force))
@@ -245,25 +286,42 @@ def simulate(
             order, axis 1 of the stored arrays).
         progress: Called as ``progress(step, steps)`` after every step.
     """
-    steps = int(steps)
-    if steps < 0:
-        raise InvalidParameterError(f"steps: must be >= 0, got {steps}")
+    steps = as_count(steps, "steps")
+    if not isinstance(controller, DampingController):
+        raise InvalidParameterError(
+            f"controller: expected a DampingController, got {describe(controller)}"
+        )
     if not isinstance(plant, PointMass):
-        raise InvalidParameterError(f"plant: expected a PointMass, got {type(plant).__name__}")
-    if not allow_unstable:
+        raise InvalidParameterError(f"plant: expected a PointMass, got {describe(plant)}")
+    if obstacles is not None and not isinstance(obstacles, ObstacleSet):
+        raise InvalidParameterError(
+            f"obstacles: expected an ObstacleSet or None, got {describe(obstacles)}"
+        )
+    if not as_flag(allow_unstable, "allow_unstable"):
         check_discrete_stability(controller, plant.mass, plant.dt)
-    field = as_velocity_field(dynamics)
+    if progress is not None and not callable(progress):
+        raise InvalidParameterError(
+            f"progress: expected a callable or None, got {describe(progress)}"
+        )
+    field = as_velocity_field(dynamics, "dynamics")
     dim = field.dimension
     if dim is None:
-        dim = np.shape(x0)[-1]
-    x = np.array(np.atleast_2d(as_points(x0, "x0", dim)), dtype=np.float64)
+        dim = infer_dimension(x0, "x0")
+    # C order: the compiled kernels see one array type whatever the caller's layout
+    x = np.array(np.atleast_2d(as_points(x0, "x0", dim)), dtype=np.float64, order="C")
     if x.ndim != 2:
         raise ShapeError(f"x0: expected shape (N,) or (B, N), got {np.shape(x0)}")
     batch = x.shape[0]
     if v0 is None:
         v = np.zeros_like(x)
     else:
-        v = np.array(np.broadcast_to(as_points(v0, "v0", dim), x.shape), dtype=np.float64)
+        v0_points = as_points(v0, "v0", dim)
+        if v0_points.shape != (dim,) and v0_points.shape != x.shape:
+            raise ShapeError(
+                f"v0: expected shape ({dim},) or x0's {x.shape}, got {tuple(v0_points.shape)}"
+            )
+        v = np.array(np.broadcast_to(v0_points, x.shape), dtype=np.float64, order="C")
+    _check_dimensions(dim, controller, plant, obstacles)
 
     if obstacles is None:
         if isinstance(controller, ObstacleAwareController):
@@ -290,15 +348,23 @@ def simulate(
     sigma_x = _noise_levels(position_noise, batch, "position_noise")
     sigma_m = _noise_levels(measurement_noise, batch, "measurement_noise")
     kicks = _impulse_table(impulses, steps, batch, dim)
+    if seed is not None:
+        seed = as_count(seed, "seed")
     rng = np.random.default_rng(seed)
 
-    if store_states is True:
-        keep: Any = slice(None)
-        kept = batch
-    elif store_states is False:
-        keep, kept = None, 0
+    if isinstance(store_states, bool | np.bool_):
+        keep: Any = slice(None) if store_states else None
+        kept = batch if store_states else 0
     else:
-        keep = np.asarray(store_states, dtype=np.int64).reshape(-1)
+        keep = np.asarray(store_states).reshape(-1)
+        if keep.size == 0:
+            keep = keep.astype(np.int64)
+        if keep.dtype.kind not in "iu":
+            raise InvalidParameterError(
+                "store_states: expected True, False or a sequence of agent indices, got "
+                f"{describe(store_states)}"
+            )
+        keep = keep.astype(np.int64)
         if keep.size and (keep.min() < 0 or keep.max() >= batch):
             raise InvalidParameterError(f"store_states: agent indices must be in 0..{batch - 1}")
         kept = keep.size
@@ -307,11 +373,17 @@ def simulate(
     def new(*shape):
         return np.empty(shape) if storing else None
 
-    positions, velocities = new(steps + 1, kept, dim), new(steps + 1, kept, dim)
-    desired, forces = new(steps, kept, dim), new(steps, kept, dim)
-    force_norm = np.empty((steps, batch))
-    gamma = np.full((steps + 1, batch), np.inf)
-    distance = np.full((steps + 1, batch), np.inf)
+    try:
+        positions, velocities = new(steps + 1, kept, dim), new(steps + 1, kept, dim)
+        desired, forces = new(steps, kept, dim), new(steps, kept, dim)
+        force_norm = np.empty((steps, batch))
+        gamma = np.full((steps + 1, batch), np.inf)
+        distance = np.full((steps + 1, batch), np.inf)
+    except (MemoryError, ValueError) as error:
+        raise InvalidParameterError(
+            f"steps: the records of {steps} steps x {batch} agents do not fit in memory "
+            "(store_states=False keeps only norms, Gamma and distances)"
+        ) from error
 
     shared_set = _shared_obstacles(field, controller, obstacles)
     fused = shared_set is not False and controller.gravity_compensation is None

@@ -13,13 +13,14 @@ uses exactly ``s_o = 2 m / dt``), but note what the boundary means:
 
 from __future__ import annotations
 
+import numbers
 from collections.abc import Iterable
 from typing import Any, NamedTuple
 
 import numpy as np
 
 from .._validation import as_float_array, as_scalar, check_finite
-from ..exceptions import InvalidParameterError, UnstableGainsError
+from ..exceptions import InvalidParameterError, ShapeError, UnstableGainsError
 
 #: Relative slack when comparing damping values with the (inclusive) bound.
 _BOUND_RTOL = 1e-12
@@ -32,7 +33,7 @@ def smallest_mass(mass: Any) -> float:
     if m.ndim == 0:
         value = float(m)
     else:
-        if m.ndim != 2 or m.shape[0] != m.shape[1]:
+        if m.ndim != 2 or m.shape[0] != m.shape[1] or m.shape[0] == 0:
             raise InvalidParameterError(f"mass: expected a scalar or square matrix, got {m.shape}")
         if not np.allclose(m, m.T):
             raise InvalidParameterError("mass: matrix must be symmetric")
@@ -86,9 +87,9 @@ class DiscreteStability(NamedTuple):
 
 def _damping_values(gains: Any) -> list[float]:
     values = getattr(gains, "damping_values", gains)
-    if isinstance(values, int | float):
+    if isinstance(values, numbers.Real | np.ndarray) and np.ndim(values) == 0:
         values = [values]
-    if not isinstance(values, Iterable):
+    if isinstance(values, str | bytes) or not isinstance(values, Iterable):
         raise InvalidParameterError(
             "gains: expected a controller, RecommendedGains or an iterable of damping values"
         )
@@ -124,9 +125,15 @@ def check_discrete_stability(gains: Any, mass: Any, dt: float) -> DiscreteStabil
 
 def velocity_error_eigenvalues(damping: Any, mass: Any, dt: float) -> np.ndarray:
     """Eigenvalues of ``I - dt M^{-1} D`` (eq:discrete_time_proof), shape ``(..., N)``."""
-    d = as_float_array(damping, "damping")
+    d = np.ascontiguousarray(as_float_array(damping, "damping"))
+    if d.ndim < 2 or d.shape[-1] != d.shape[-2] or d.shape[-1] == 0:
+        raise ShapeError(f"damping: expected shape (..., N, N), got {tuple(d.shape)}")
+    check_finite(d, "damping")
     dt = as_scalar(dt, "dt", positive=True)
     m = as_float_array(mass, "mass")
+    smallest_mass(m)  # finite, scalar or square, symmetric positive definite
     n = d.shape[-1]
+    if m.ndim and m.shape != (n, n):
+        raise ShapeError(f"mass: expected a scalar or ({n}, {n}) matrix, got {tuple(m.shape)}")
     inv = np.eye(n) / float(m) if m.ndim == 0 else np.linalg.inv(m)
     return np.linalg.eigvals(np.eye(n) - dt * inv @ d)

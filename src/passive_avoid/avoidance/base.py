@@ -8,8 +8,18 @@ from typing import Any
 
 import numpy as np
 
-from .._validation import as_points, as_scalar, as_vector, check_finite, flat
-from ..exceptions import ShapeError
+from .._validation import (
+    as_count,
+    as_float_array,
+    as_points,
+    as_scalar,
+    as_vector,
+    check_finite,
+    describe,
+    flat,
+    infer_dimension,
+)
+from ..exceptions import InvalidParameterError, ShapeError
 from ._base_kernel import CONSTANT, LINEAR, ROTATED, base_velocities
 
 
@@ -24,7 +34,7 @@ class VelocityField(ABC):
         """Velocity at validated float64 points ``x`` of shape ``(..., N)`` [m/s]."""
 
     def __call__(self, x: Any) -> np.ndarray:
-        dim = self.dimension if self.dimension is not None else np.shape(x)[-1]
+        dim = self.dimension if self.dimension is not None else infer_dimension(x, "x")
         return self.evaluate(as_points(x, "x", dim))
 
 
@@ -36,7 +46,8 @@ class CompiledField(VelocityField):
     kernel_params: np.ndarray
 
     def evaluate(self, x: np.ndarray) -> np.ndarray:
-        return self._run(x, check=False)
+        """Velocity at points known to be finite (shapes and dtypes are still checked)."""
+        return self._run(as_points(x, "x", self.dimension, check=False), check=False)
 
     def __call__(self, x: Any) -> np.ndarray:
         return self._run(as_points(x, "x", self.dimension, check=False), check=True)
@@ -144,24 +155,31 @@ class CallableField(VelocityField):
     """Wrap any callable ``(..., N) -> (..., N)`` as a velocity field."""
 
     def __init__(self, function: Callable[[np.ndarray], Any], dimension: int | None = None):
+        if not callable(function):
+            raise InvalidParameterError(
+                f"function: expected a callable (..., N) -> (..., N), got {describe(function)}"
+            )
         self.function = function
-        self.dimension = dimension
+        self.dimension = None if dimension is None else as_count(dimension, "dimension", minimum=1)
 
     def evaluate(self, x: np.ndarray) -> np.ndarray:
-        velocity = np.asarray(self.function(x), dtype=np.float64)
+        """The callable's velocity at ``x``, validated (shape, dtype, finite)."""
+        dim = self.dimension if self.dimension is not None else infer_dimension(x, "x")
+        x = as_points(x, "x", dim, check=False)
+        velocity = as_float_array(self.function(x), "base velocity (returned by the callable)")
         if velocity.shape != x.shape:
             raise ShapeError(
-                f"base: the callable returned shape {velocity.shape} for points of shape "
-                f"{x.shape}; it must return one velocity per point"
+                f"base velocity (returned by the callable): expected shape {x.shape}, one "
+                f"velocity per point, got {velocity.shape}"
             )
         check_finite(velocity, "base velocity (returned by the callable)")
         return velocity
 
 
-def as_velocity_field(field: Any) -> VelocityField:
+def as_velocity_field(field: Any, name: str = "base") -> VelocityField:
     """``field`` itself if it is a :class:`VelocityField`, else a :class:`CallableField`."""
     if isinstance(field, VelocityField):
         return field
     if callable(field):
         return CallableField(field)
-    raise ShapeError(f"base: expected a VelocityField or a callable, got {type(field).__name__}")
+    raise ShapeError(f"{name}: expected a VelocityField or a callable, got {describe(field)}")

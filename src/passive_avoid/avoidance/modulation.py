@@ -7,7 +7,7 @@ from typing import Any
 import numpy as np
 
 from .._strict import ValidationPolicy
-from .._validation import as_points, as_rows, check_finite, flat, restore
+from .._validation import as_flag, as_points, as_rows, behaved, check_finite, flat, restore
 from ..exceptions import ShapeError
 from ..obstacles import ObstacleGeometry, ObstacleSet
 from ._base_kernel import GIVEN
@@ -41,8 +41,10 @@ class ModulationAvoider(ValidationPolicy, VelocityField):
             ``(..., N) -> (..., N)``) [m/s].
         obstacles: The obstacles to avoid.
         tail_effect: See above.
-        strict: Scan every call's points for NaN/inf (default); ``False`` scans the first
-            call only.
+        strict: Scan every call's points for NaN/inf (default); ``False`` scans only until
+            a call has passed the scan (normally the first), for hot loops whose inputs are
+            known to be finite: later NaN/inf inputs then give NaN outputs. Shapes and
+            dtypes are checked on every call either way.
     """
 
     def __init__(
@@ -58,8 +60,8 @@ class ModulationAvoider(ValidationPolicy, VelocityField):
             )
         self.obstacles = obstacles
         self.dimension = obstacles.dimension
-        self.tail_effect = bool(tail_effect)
-        self.strict = bool(strict)
+        self.tail_effect = as_flag(tail_effect, "tail_effect")
+        self.strict = as_flag(strict, "strict")
         self._compiled_base = isinstance(self.base, CompiledField)
 
     def __call__(self, x: Any, geometry: ObstacleGeometry | None = None) -> np.ndarray:
@@ -72,13 +74,18 @@ class ModulationAvoider(ValidationPolicy, VelocityField):
         """
         if geometry is None:
             xs = as_rows(x, "x", self.dimension)
-            return restore(self._avoid_rows(xs, self._should_check()), x)
+            out = self._avoid_rows(xs, self.strict or not self._validated)
+            self._validated = True  # a call passed the scan (see ValidationPolicy)
+            return restore(out, x)
         points = as_points(x, "x", self.dimension, check=False)
-        return self._avoid(points, geometry, self._should_check())
+        out = self._avoid(points, geometry, self._should_check())
+        self._passed()
+        return out
 
     def evaluate(self, x: np.ndarray, geometry: ObstacleGeometry | None = None) -> np.ndarray:
-        """Like :meth:`__call__` on already validated float64 points (no finiteness scan)."""
-        return self._avoid(x, geometry, check=False)
+        """Like :meth:`__call__` without the finiteness scan (shapes and dtypes are checked),
+        for points already known to be finite."""
+        return self._avoid(as_points(x, "x", self.dimension, check=False), geometry, False)
 
     def _avoid(self, x: np.ndarray, geometry: ObstacleGeometry | None, check: bool) -> np.ndarray:
         xs = flat(x)
@@ -97,7 +104,7 @@ class ModulationAvoider(ValidationPolicy, VelocityField):
             if check:
                 check_finite(xs, "x")
             base_kind, base_params = GIVEN, _NO_PARAMETERS
-            given = np.ascontiguousarray(self.base.evaluate(xs), dtype=np.float64)
+            given = behaved(np.asarray(self.base.evaluate(xs), dtype=np.float64))
         status = avoid(m, xs, kinds, params, self.obstacles.is_moving, base_kind, base_params,
                        given, self.tail_effect, check, out)  # fmt: skip
         if status >= 0:
@@ -106,21 +113,15 @@ class ModulationAvoider(ValidationPolicy, VelocityField):
 
     def _from_geometry(self, x, xs, geometry: ObstacleGeometry, check: bool) -> np.ndarray:
         m, n = xs.shape
-        k = len(self.obstacles)
-        if geometry.gamma.shape != (*x.shape[:-1], k):
-            raise ShapeError(
-                f"geometry: gamma shape {geometry.gamma.shape} does not match x "
-                f"{x.shape} and {k} obstacles"
-            )
+        rows = self.obstacles._geometry_rows(geometry, x.shape[:-1], check)
         if check:
             check_finite(xs, "x")
-        base = np.ascontiguousarray(self.base.evaluate(xs), dtype=np.float64)
+        base = behaved(np.asarray(self.base.evaluate(xs), dtype=np.float64))
         velocity = (
             self.obstacles._velocity(xs) if self.obstacles.is_moving else np.empty((m, 0, n))
         )
         out = np.empty_like(xs)
-        modulate(m, geometry.gamma.reshape(m, k), geometry.normal.reshape(m, k, n),
-                 geometry.reference_direction.reshape(m, k, n), base, velocity,
+        modulate(m, rows.gamma, rows.normal, rows.reference_direction, base, velocity,
                  self.tail_effect, out)  # fmt: skip
         return out.reshape(x.shape)
 

@@ -11,8 +11,7 @@ from typing import Any
 
 import numpy as np
 
-from .._validation import as_float_array, check_finite
-from ..exceptions import ShapeError
+from .._validation import as_points, behaved, broadcast_batch, infer_dimension
 
 
 def orthonormal_basis(first: Any, second: Any = None) -> np.ndarray:
@@ -24,17 +23,12 @@ def orthonormal_basis(first: Any, second: Any = None) -> np.ndarray:
     dimension and on batches: ``first`` of shape ``(..., N)`` gives ``(..., N, N)``.
     Where ``first`` is zero, ``q_1`` is an arbitrary unit vector.
     """
-    a = as_float_array(first, "first")
-    check_finite(a, "first")
-    if a.ndim == 0:
-        raise ShapeError("first: expected shape (..., N)")
-    n = a.shape[-1]
+    n = infer_dimension(first, "first")
+    a = behaved(as_points(first, "first", n))
     columns = [a[..., :, None]]
     if second is not None:
-        b = as_float_array(second, "second")
-        check_finite(b, "second")
-        if b.shape != a.shape:
-            raise ShapeError(f"second: expected shape {a.shape}, got {b.shape}")
+        b = behaved(as_points(second, "second", n, like="first"))
+        broadcast_batch((a, b), ("first", "second"))
         columns.append(b[..., :, None])
     columns.append(np.broadcast_to(np.eye(n), (*a.shape[:-1], n, n)))
     q, r = np.linalg.qr(np.concatenate(columns, axis=-1), mode="complete")

@@ -10,16 +10,22 @@ import numpy as np
 
 from .._strict import ValidationPolicy
 from .._validation import (
+    as_flag,
+    as_float_array,
     as_points,
-    as_rows,
     as_scalar,
     broadcast_batch,
     check_finite,
     flat,
+    infer_dimension,
     restore,
+    state_rows,
 )
+from ..exceptions import InvalidParameterError, ShapeError
 from ..obstacles import ObstacleGeometry
 from . import _damping_kernel as kernel
+
+_STATE_NAMES = ("x", "xdot", "f")
 
 
 class DampingDiagnostics(NamedTuple):
@@ -70,8 +76,11 @@ class DampingController(ValidationPolicy, ABC):
             (our reading, ``s_c' = s_c + v (s_f - s_c)``, ``v = max(0, 1 - |f|/speed)``).
         max_force: Optional cap on the norm of ``D (f - xdot)`` [N] (paper sec. IV).
         gravity_compensation: Optional ``g(x)`` added to the force [N].
-        strict: Scan every call's inputs for NaN/inf (default). ``False`` scans the first
-            call only, for hot loops whose inputs are known to be finite.
+        strict: Scan every :meth:`force` call's inputs for NaN/inf (default). ``False``
+            scans only until a call has passed the scan (normally the first), for hot loops
+            whose inputs are known to be finite: later NaN/inf inputs then give NaN forces.
+            Shapes and dtypes are checked on every call either way; :meth:`damping` and
+            :meth:`diagnostics` always scan.
     """
 
     def __init__(
@@ -86,16 +95,22 @@ class DampingController(ValidationPolicy, ABC):
         gravity_compensation: Callable[[np.ndarray], np.ndarray] | None,
         strict: bool,
     ) -> None:
-        self.s_obstacle = as_scalar(s_obstacle, "s_obstacle", positive=True)
+        # s_follow first: the baseline passes it as s_obstacle too
         self.s_follow = as_scalar(s_follow, "s_follow", positive=True)
         self.s_compliant = as_scalar(s_compliant, "s_compliant", positive=True)
+        self.s_obstacle = as_scalar(s_obstacle, "s_obstacle", positive=True)
         self.gamma_critical = as_scalar(gamma_critical, "gamma_critical", greater_than=1.0)
         self.speed_critical = as_scalar(speed_critical, "speed_critical", positive=True)
         self.max_force = (
             None if max_force is None else as_scalar(max_force, "max_force", positive=True)
         )
+        if gravity_compensation is not None and not callable(gravity_compensation):
+            raise InvalidParameterError(
+                "gravity_compensation: expected a callable x (M, N) -> force (M, N) or None, "
+                f"got {type(gravity_compensation).__name__}"
+            )
         self.gravity_compensation = gravity_compensation
-        self.strict = bool(strict)
+        self.strict = as_flag(strict, "strict")
         params = np.empty(kernel.N_PARAMETERS)
         params[kernel.S_OBSTACLE] = self.s_obstacle
         params[kernel.S_FOLLOW] = self.s_follow
@@ -138,14 +153,18 @@ class DampingController(ValidationPolicy, ABC):
                 otherwise the geometry is computed inside the same compiled kernel.
         """
         dim = self._fixed_dimension
+        like = None
         if dim is None:
-            dim = f.shape[-1] if type(f) is np.ndarray and f.ndim else np.shape(f)[-1]
-        xs = as_rows(x, "x", dim)
-        vs = as_rows(xdot, "xdot", dim)
-        fs = as_rows(f, "f", dim)
-        if vs.shape != xs.shape or fs.shape != xs.shape:
-            self._inputs(x, xdot, f, check=False)  # raises the shape error
-        return restore(self._force(xs, vs, fs, geometry, self._should_check()), x)
+            dim = f.shape[-1] if type(f) is np.ndarray and f.ndim else infer_dimension(f, "f")
+            like = "f"
+        xs, vs, fs = state_rows(x, xdot, f, dim, _STATE_NAMES, like)
+        check = self.strict or not self._validated
+        if geometry is not None:
+            batch = x.shape[:-1] if type(x) is np.ndarray else np.shape(x)[:-1]
+            geometry = self._checked_geometry(geometry, batch, check)
+        out = self._force(xs, vs, fs, geometry, check)
+        self._validated = True  # a call passed the scan (see ValidationPolicy)
+        return restore(out, x)
 
     def _force(
         self,
@@ -163,10 +182,21 @@ class DampingController(ValidationPolicy, ABC):
             if bad >= 0:
                 check_finite((xs, vs, fs)[bad], ("x", "xdot", "f")[bad])
         else:
+            if check:  # this kernel does not scan its inputs
+                for values, name in ((xs, "x"), (vs, "xdot"), (fs, "f")):
+                    check_finite(values, name)
             gamma, normal = self._obstacle_terms(xs, geometry)
             kernel.forces_from_geometry(xs.shape[0], gamma, normal, fs, vs, self._params, out)
         if self.gravity_compensation is not None:
-            out += np.asarray(self.gravity_compensation(xs), dtype=np.float64).reshape(out.shape)
+            gravity = as_float_array(self.gravity_compensation(xs), "gravity_compensation(x)")
+            if gravity.shape != out.shape and gravity.shape != out.shape[1:]:
+                raise ShapeError(
+                    f"gravity_compensation(x): expected shape {out.shape} (or {out.shape[1:]}) "
+                    f"for x of shape {xs.shape}, got {tuple(gravity.shape)}"
+                )
+            if check:
+                check_finite(gravity, "gravity_compensation(x)")
+            out += gravity
         return out
 
     def damping(
@@ -174,6 +204,8 @@ class DampingController(ValidationPolicy, ABC):
     ) -> np.ndarray:
         """Damping matrix ``D(x, xdot)`` [N s/m], shape ``(..., N, N)``; symmetric PD."""
         batch, xs, vs, fs = self._inputs(x, xdot, f)
+        if geometry is not None:
+            geometry = self._checked_geometry(geometry, batch, True)
         gamma, normal = self._obstacle_terms(xs, geometry)
         n = xs.shape[1]
         out = np.empty((xs.shape[0], 1, n, n))
@@ -185,6 +217,8 @@ class DampingController(ValidationPolicy, ABC):
     ) -> DampingDiagnostics:
         """All intermediate terms of the damping design (nothing is stored on ``self``)."""
         batch, xs, vs, fs = self._inputs(x, xdot, f)
+        if geometry is not None:
+            geometry = self._checked_geometry(geometry, batch, True)
         gamma, normal = self._obstacle_terms(xs, geometry)
         m, n = xs.shape
         matrices = np.empty((m, 3, n, n))
@@ -212,15 +246,21 @@ class DampingController(ValidationPolicy, ABC):
     def _dimension(self) -> int | None:
         return None
 
+    def _checked_geometry(self, geometry: Any, batch: tuple[int, ...], check: bool) -> Any:
+        """A caller's ``geometry`` validated for points of batch shape ``batch`` (only the
+        obstacle-aware controller reads it)."""
+        return geometry
+
     def _cache_hot_attributes(self) -> None:
         """Read on every call of the hot path; set at the end of a subclass __init__."""
         self._fixed_dimension = self._dimension
         self._obstacle_arrays = self._kernel_obstacles()
 
     def _inputs(self, x: Any, xdot: Any, f: Any, check: bool = True):
-        dim = self._dimension if self._dimension is not None else np.shape(f)[-1]
-        xs = as_points(x, "x", dim, check=check)
-        vs = as_points(xdot, "xdot", dim, check=check)
-        fs = as_points(f, "f", dim, check=check)
+        like = None if self._dimension is not None else "f"
+        dim = self._dimension if like is None else infer_dimension(f, "f")
+        xs = as_points(x, "x", dim, check=check, like=like)
+        vs = as_points(xdot, "xdot", dim, check=check, like=like)
+        fs = as_points(f, "f", dim, check=check, like=like)
         batch = broadcast_batch((xs, vs, fs), ("x", "xdot", "f"))
         return batch, flat(xs), flat(vs), flat(fs)

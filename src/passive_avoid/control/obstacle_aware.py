@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Callable
+from typing import Any
 
 import numpy as np
 
@@ -85,6 +86,11 @@ class ObstacleAwareController(DampingController):
 
     def _kernel_obstacles(self) -> tuple[np.ndarray, np.ndarray]:
         return self.obstacles.kernel_arrays
+
+    def _checked_geometry(
+        self, geometry: Any, batch: tuple[int, ...], check: bool
+    ) -> ObstacleGeometry:
+        return self.obstacles._geometry_rows(geometry, batch, check)
 
     def _obstacle_terms(
         self, x: np.ndarray, geometry: ObstacleGeometry | None

@@ -10,7 +10,7 @@ from .._jit import jit
 from .._validation import as_vector
 from ..exceptions import InvalidGeometryError, InvalidParameterError
 from ._geometry import LOCAL, OFFSET, POINT, WORK_ROWS, G, U
-from .obstacle import Obstacle
+from .obstacle import Obstacle, check_lengths
 
 CUBOID = 1
 _NEWTON_STEPS = 60
@@ -150,6 +150,7 @@ class Cuboid(Obstacle):
         self._axes_lengths = as_vector(axes_lengths, "axes_lengths", self.dimension)
         if np.any(self._axes_lengths <= 0):
             raise InvalidGeometryError(f"axes_lengths: must all be > 0, got {self._axes_lengths}")
+        check_lengths(self._axes_lengths, "axes_lengths")
         if distance not in ("euclidean", "ray"):
             raise InvalidParameterError(
                 f"distance: expected 'euclidean' or 'ray', got {distance!r}"
@@ -162,6 +163,7 @@ class Cuboid(Obstacle):
                 f"margin: {self.margin} makes the box empty (half lengths "
                 f"{0.5 * self._axes_lengths})"
             )
+        check_lengths(self._core, "margin", "half lengths + negative margin")
         if box_signed_distance(self._reference, self._core, self._radius) >= 0:
             raise InvalidGeometryError(
                 f"reference_point: {self._reference} must lie strictly inside the inflated box"

@@ -10,7 +10,7 @@ from .._jit import jit
 from .._validation import as_vector
 from ..exceptions import InvalidGeometryError
 from ._geometry import G, U
-from .obstacle import Obstacle
+from .obstacle import Obstacle, check_lengths
 
 ELLIPSOID = 0
 
@@ -63,12 +63,14 @@ class Ellipsoid(Obstacle):
         self._semi_axes = as_vector(semi_axes, "semi_axes", self.dimension)
         if np.any(self._semi_axes <= 0):
             raise InvalidGeometryError(f"semi_axes: must all be > 0, got {self._semi_axes}")
+        check_lengths(self._semi_axes, "semi_axes")
         inflated = self._semi_axes + self.margin
         if np.any(inflated <= 0):
             raise InvalidGeometryError(
                 f"margin: {self.margin} makes the ellipsoid empty (semi_axes + margin = "
                 f"{inflated})"
             )
+        check_lengths(inflated, "margin", "semi_axes + margin")
         if float(np.sum((self._reference / inflated) ** 2)) >= 1.0:
             raise InvalidGeometryError(
                 f"reference_point: {self._reference} must lie strictly inside the "

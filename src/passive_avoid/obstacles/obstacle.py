@@ -21,9 +21,31 @@ from typing import Any, ClassVar
 
 import numpy as np
 
-from .._validation import as_scalar, as_vector
-from ..exceptions import InvalidParameterError, ShapeError
+from .._validation import MAX_DIMENSION, as_float_array, as_scalar, as_vector
+from ..exceptions import InvalidGeometryError, InvalidParameterError, ShapeError
 from .rotation import integrate_rotation, rotation_matrix
+
+#: Supported range of every obstacle length (semi-axes, side lengths, radii, the inflated
+#: sizes, ``R0``) [m]. Within it (and for coordinates up to ``MAX_MAGNITUDE``) Gamma, the
+#: normals and the distances are finite: products such as ``rho^2 |grad rho| / d`` and
+#: ``d / R0`` stay far from the float64 overflow. No robot scene comes near either end.
+MIN_LENGTH = 1e-50
+MAX_LENGTH = 1e50
+
+
+def check_lengths(values: Any, name: str, what: str = "") -> None:
+    """Raise :class:`InvalidGeometryError` unless every length lies in the supported range.
+
+    ``what`` describes a derived length (e.g. the inflated semi-axes) in the message.
+    """
+    lengths = np.atleast_1d(np.asarray(values, dtype=np.float64))
+    if np.all((lengths >= MIN_LENGTH) & (lengths <= MAX_LENGTH)):
+        return
+    subject = f"{name} ({what})" if what else name
+    raise InvalidGeometryError(
+        f"{subject}: must lie in [{MIN_LENGTH:.0e}, {MAX_LENGTH:.0e}] m, got "
+        f"{np.array2string(lengths, precision=3)}"
+    )
 
 
 class Obstacle(ABC):
@@ -57,11 +79,18 @@ class Obstacle(ABC):
     ) -> None:
         self._center = as_vector(center, "center")
         dimension = self._center.shape[0]
-        if dimension < 2:
-            raise ShapeError(f"center: obstacles need N >= 2 dimensions, got N = {dimension}")
+        if not 2 <= dimension <= MAX_DIMENSION:
+            raise ShapeError(
+                f"center: obstacles need 2 <= N <= {MAX_DIMENSION} dimensions, got N = {dimension}"
+            )
         self._rotation = rotation_matrix(rotation, dimension)
         self._margin = as_scalar(margin, "margin")
+        if not abs(self._margin) <= MAX_LENGTH:
+            raise InvalidGeometryError(
+                f"margin: |margin| must be <= {MAX_LENGTH:.0e} m, got {self._margin:.3g}"
+            )
         self._distance_scaling = as_scalar(distance_scaling, "distance_scaling", positive=True)
+        check_lengths(self._distance_scaling, "distance_scaling")
         self._reference = (
             np.zeros(dimension)
             if reference_point is None
@@ -77,7 +106,7 @@ class Obstacle(ABC):
     @staticmethod
     def _parse_angular_velocity(value: Any, dimension: int) -> np.ndarray:
         if dimension not in (2, 3):
-            if value is not None and np.any(np.asarray(value) != 0):
+            if value is not None and np.any(as_float_array(value, "angular_velocity") != 0):
                 raise InvalidParameterError("angular_velocity: only supported in 2-D and 3-D")
             return np.zeros(0)
         size = 1 if dimension == 2 else 3

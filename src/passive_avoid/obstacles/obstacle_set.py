@@ -2,13 +2,26 @@
 
 from __future__ import annotations
 
-from collections.abc import Iterator, Sequence
+import math
+from collections.abc import Iterable, Iterator
 from typing import Any, NamedTuple
 
 import numpy as np
 
-from .._validation import as_points, as_scalar, as_vector, check_finite, flat
-from ..exceptions import InvalidParameterError, ShapeError
+from .._jit import MAX_MAGNITUDE
+from .._validation import (
+    MAX_DIMENSION,
+    as_count,
+    as_float_array,
+    as_points,
+    as_scalar,
+    as_vector,
+    behaved,
+    check_finite,
+    describe,
+    flat,
+)
+from ..exceptions import InvalidParameterError, NonFiniteError, ShapeError
 from ._kernel import evaluate_obstacles, obstacle_velocities
 from ._layout import layout
 from .obstacle import Obstacle
@@ -44,7 +57,11 @@ class ObstacleSet:
     kernels read in sync with the :class:`Obstacle` objects.
     """
 
-    def __init__(self, obstacles: Sequence[Obstacle] = (), *, dimension: int | None = None):
+    def __init__(self, obstacles: Iterable[Obstacle] = (), *, dimension: int | None = None):
+        if isinstance(obstacles, Obstacle) or not isinstance(obstacles, Iterable):
+            raise InvalidParameterError(
+                f"obstacles: expected a sequence of Obstacle objects, got {describe(obstacles)}"
+            )
         self._obstacles = list(obstacles)
         for index, obstacle in enumerate(self._obstacles):
             if not isinstance(obstacle, Obstacle):
@@ -53,14 +70,16 @@ class ObstacleSet:
                 )
         dims = {obstacle.dimension for obstacle in self._obstacles}
         if dimension is not None:
-            dims.add(int(dimension))
+            dims.add(as_count(dimension, "dimension", minimum=None))
         if len(dims) > 1:
             raise ShapeError(f"obstacles: all obstacles must share one dimension, got {dims}")
         if not dims:
             raise ShapeError("dimension: an empty ObstacleSet needs dimension=N")
         self._dimension = dims.pop()
-        if self._dimension < 2:
-            raise ShapeError(f"dimension: must be >= 2, got {self._dimension}")
+        if not 2 <= self._dimension <= MAX_DIMENSION:
+            raise ShapeError(
+                f"dimension: must be >= 2 and <= {MAX_DIMENSION}, got {self._dimension}"
+            )
         self._kinds = np.array([o.kind for o in self._obstacles], dtype=np.int64)
         size = layout(self._dimension)[-1]
         self._params = np.zeros((len(self._obstacles), size))
@@ -96,6 +115,15 @@ class ObstacleSet:
     def __getitem__(self, index: int) -> Obstacle:
         return self._obstacles[index]
 
+    def _index(self, index: Any) -> int:
+        count = len(self._obstacles)
+        position = as_count(index, "index", minimum=-count)
+        if position >= count:
+            raise InvalidParameterError(
+                f"index: must be in -{count}..{count - 1} for {count} obstacles, got {position}"
+            )
+        return position % count
+
     def __repr__(self) -> str:
         return f"ObstacleSet({self._obstacles!r}, dimension={self._dimension})"
 
@@ -115,11 +143,11 @@ class ObstacleSet:
 
         Args:
             x: Points, shape ``(..., N)`` [m].
-            check: Validate ``x`` (finite, right shape). ``False`` skips the finiteness
-                scan (for hot loops whose inputs are known to be valid).
+            check: Kept for compatibility: shapes and dtypes are always validated, and the
+                compiled kernel scans ``x`` for NaN/inf in the same pass (a comparison per
+                value), so ``False`` no longer changes anything.
         """
-        points = as_points(x, "x", self._dimension, check=check)
-        return self._evaluate(points)
+        return self._evaluate(as_points(x, "x", self._dimension, check=False))
 
     def _evaluate(self, points: np.ndarray) -> ObstacleGeometry:
         batch = points.shape[:-1]
@@ -134,12 +162,40 @@ class ObstacleSet:
                                      distance)  # fmt: skip
             if bad >= 0:
                 check_finite(points, "x")
+        elif m:
+            check_finite(xs, "x")  # no kernel runs: scan here
         return ObstacleGeometry(
             gamma.reshape(*batch, k),
             normal.reshape(*batch, k, n),
             ref_dir.reshape(*batch, k, n),
             distance.reshape(*batch, k),
         )
+
+    def _geometry_rows(
+        self, geometry: Any, batch: tuple[int, ...], check: bool
+    ) -> ObstacleGeometry:
+        """A caller's ``geometry`` (``self.evaluate(x)`` for ``x`` of batch shape ``batch``)
+        validated and flattened to behaved float64 ``(M, K)`` and ``(M, K, N)`` arrays."""
+        k, n = len(self._obstacles), self._dimension
+        m = math.prod(batch)
+        rows = []
+        for label, tail in (("gamma", (k,)), ("normal", (k, n)), ("reference_direction", (k, n))):
+            value = getattr(geometry, label, None)
+            if value is None:
+                raise ShapeError(
+                    "geometry: expected the ObstacleGeometry of obstacles.evaluate(x), got "
+                    f"{describe(geometry)}"
+                )
+            array = as_float_array(value, f"geometry.{label}")
+            if array.shape != (*batch, *tail):
+                raise ShapeError(
+                    f"geometry.{label}: expected shape {(*batch, *tail)} for x of batch shape "
+                    f"{batch} and {k} obstacles in {n}-D, got {tuple(array.shape)}"
+                )
+            if check and array.size and not np.isfinite(array).all():
+                raise NonFiniteError(f"geometry.{label}: contains NaN or infinite values")
+            rows.append(behaved(array.reshape(m, *tail)))
+        return ObstacleGeometry(rows[0], rows[1], rows[2], getattr(geometry, "distance", None))
 
     def gamma(self, x: Any) -> np.ndarray:
         """Gamma of every obstacle (eq:distance_function), shape ``(..., K)``."""
@@ -185,12 +241,22 @@ class ObstacleSet:
     def step(self, dt: float) -> None:
         """Advance every moving obstacle by its velocity over ``dt`` seconds."""
         dt = as_scalar(dt, "dt", nonnegative=True)
+        poses = {}
         for index, obstacle in enumerate(self._obstacles):
             if obstacle.is_moving:
-                self._store_pose(index, *obstacle._advanced_pose(dt))
+                center, rotation = obstacle._advanced_pose(dt)
+                if not np.all(np.abs(center) <= MAX_MAGNITUDE):
+                    raise NonFiniteError(
+                        f"dt: advancing obstacle {index} by dt = {dt:.3g} s moves its center "
+                        f"beyond the supported magnitude {MAX_MAGNITUDE:.0e}"
+                    )
+                poses[index] = center, rotation
+        for index, (center, rotation) in poses.items():  # all or nothing
+            self._store_pose(index, center, rotation)
 
     def set_pose(self, index: int, center: Any = None, rotation: Any = None) -> None:
         """Move obstacle ``index`` to a new pose (``None`` keeps that part)."""
+        index = self._index(index)
         obstacle = self._obstacles[index]
         new_center = (
             obstacle._center if center is None else as_vector(center, "center", self.dimension)

@@ -7,10 +7,13 @@ from typing import Any
 import numpy as np
 
 from .._jit import jit
-from .._validation import as_scalar
+from .._validation import as_count, as_scalar
 from ..exceptions import InvalidGeometryError, ShapeError
 from ._geometry import G, U
-from .obstacle import Obstacle
+from .obstacle import Obstacle, check_lengths
+
+#: Most lobes a star shape may have (keeps ``rho'(theta) ~ amplitude n_lobes`` finite).
+MAX_LOBES = 10_000
 
 STAR = 2
 
@@ -68,17 +71,18 @@ class StarShape(Obstacle):
         if self.dimension != 2:
             raise ShapeError(f"center: StarShape is 2-D, got N = {self.dimension}")
         self._radius = as_scalar(radius, "radius", positive=True)
+        check_lengths(self._radius, "radius")
         self._amplitude = as_scalar(amplitude, "amplitude")
-        if int(n_lobes) != n_lobes or n_lobes < 1:
-            raise InvalidGeometryError(f"n_lobes: must be a positive integer, got {n_lobes}")
-        self._lobes = int(n_lobes)
+        self._lobes = as_count(n_lobes, "n_lobes", minimum=1, maximum=MAX_LOBES)
         if not abs(self._amplitude) < self._radius:
             raise InvalidGeometryError(
                 f"amplitude: |{self._amplitude}| must be < radius {self._radius} to stay "
                 "star-shaped"
             )
-        if self._radius - abs(self._amplitude) + self.margin <= 0:
+        smallest = self._radius - abs(self._amplitude) + self.margin
+        if smallest <= 0:
             raise InvalidGeometryError(f"margin: {self.margin} makes the star shape empty")
+        check_lengths(smallest, "margin", "smallest radius, radius - |amplitude| + margin")
 
     @property
     def radius(self) -> float:

@@ -9,11 +9,11 @@ import numpy as np
 from .._validation import (
     as_float_array,
     as_points,
-    as_rows,
     as_scalar,
     check_finite,
+    infer_dimension,
     restore,
-    same_shapes,
+    state_rows,
 )
 from ..analysis.discrete import smallest_mass
 from ..exceptions import InvalidParameterError, ShapeError
@@ -26,6 +26,8 @@ class PlantState(NamedTuple):
     position: np.ndarray
     velocity: np.ndarray
 
+
+_STATE_NAMES = ("x", "xdot", "force")
 
 #: Position/velocity update rules by name (see :func:`._point_mass_kernel.integrate`).
 INTEGRATORS: dict[str, int] = {
@@ -58,8 +60,9 @@ class PointMass:
             self.mass: float | np.ndarray = float(m)
         else:
             self.mass = np.array(m)
+        self._fixed_dimension = None if m.ndim == 0 else self.mass.shape[0]
         self._inverses: dict[int, np.ndarray] = {}
-        if integrator not in INTEGRATORS:
+        if not isinstance(integrator, str) or integrator not in INTEGRATORS:
             raise InvalidParameterError(
                 f"integrator: expected one of {sorted(INTEGRATORS)}, got {integrator!r}"
             )
@@ -72,17 +75,21 @@ class PointMass:
             if isinstance(self.mass, np.ndarray):
                 if dimension != self.mass.shape[0]:
                     raise ShapeError(
-                        f"x: expected shape (..., {self.mass.shape[0]}), got (..., {dimension})"
+                        f"x: expected shape (..., {self.mass.shape[0]}) for the "
+                        f"{self.mass.shape[0]}-D mass matrix, got (..., {dimension})"
                     )
-                inverse = np.linalg.inv(self.mass)
+                inverse = np.ascontiguousarray(np.linalg.inv(self.mass))
             else:
                 inverse = np.eye(dimension) / self.mass
             self._inverses[dimension] = inverse
         return inverse
 
     def acceleration(self, force: Any) -> np.ndarray:
-        """``M^{-1} tau`` [m/s^2]."""
-        fs = as_float_array(force, "force")
+        """``M^{-1} tau`` [m/s^2], shape ``(..., N)``."""
+        dim = self._fixed_dimension
+        if dim is None:
+            dim = infer_dimension(force, "force")
+        fs = as_points(force, "force", dim, like="mass")
         return fs @ self._inverse(fs.shape[-1]).T
 
     def step(self, x: Any, xdot: Any, force: Any, *, check: bool = True) -> PlantState:
@@ -90,17 +97,17 @@ class PointMass:
 
         ``check=False`` skips the NaN/inf scan (shapes are always checked).
         """
-        dim = x.shape[-1] if type(x) is np.ndarray and x.ndim else np.shape(x)[-1]
-        xs = as_rows(x, "x", dim)
-        vs = as_rows(xdot, "xdot", dim)
-        fs = as_rows(force, "force", dim)
-        if vs.shape != xs.shape or fs.shape != xs.shape:
-            same_shapes((as_points(x, "x", dim), as_points(xdot, "xdot", dim),
-                         as_points(force, "force", dim)), ("x", "xdot", "force"))  # fmt: skip
-        x_out, v_out = np.empty_like(xs), np.empty_like(vs)
+        dim = self._fixed_dimension  # a mass matrix fixes N
+        like = "mass"
+        if dim is None:
+            dim = x.shape[-1] if type(x) is np.ndarray and x.ndim else infer_dimension(x, "x")
+            like = "x"
+        xs, vs, fs = state_rows(x, xdot, force, dim, _STATE_NAMES, like)
         inverse = self._inverses.get(dim)
         if inverse is None:
             inverse = self._inverse(dim)
+        x_out, v_out = np.empty_like(xs), np.empty_like(vs)
+        check = True if check else False  # a Python bool: one compiled signature
         bad = integrate(xs.shape[0], xs, vs, fs, inverse, self.dt, self._scheme, check, x_out,
                         v_out)  # fmt: skip
         if bad >= 0:

@@ -6,6 +6,7 @@ a built-in name or a path to a user's own file.
 
 from __future__ import annotations
 
+import os
 from importlib import resources
 from pathlib import Path
 
@@ -42,6 +43,11 @@ def builtin_scene_path(name: str) -> Path:
 
 def load_scene(name_or_path: str | Path) -> Scene:
     """Load a built-in scene by name, or a scene file by path."""
+    if not isinstance(name_or_path, str | os.PathLike):
+        raise SceneError(
+            f"scene: expected a built-in scene name or a file path, got "
+            f"{type(name_or_path).__name__}"
+        )
     text = str(name_or_path)
     if text in BUILTIN_SCENES:
         return Scene.load(builtin_scene_path(text))

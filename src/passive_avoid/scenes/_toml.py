@@ -3,7 +3,30 @@
 from __future__ import annotations
 
 import math
+import re
 from typing import Any
+
+_BARE_KEY = re.compile(r"[A-Za-z0-9_-]+")
+
+
+def _string(text: str) -> str:
+    """A TOML basic string: backslash, quote and every control character escaped."""
+    out = []
+    for char in text:
+        if char in ('"', "\\"):
+            out.append("\\" + char)
+        elif char == "\n":
+            out.append("\\n")
+        elif ord(char) < 0x20 or ord(char) == 0x7F:
+            out.append(f"\\u{ord(char):04X}")
+        else:
+            out.append(char)
+    return '"' + "".join(out) + '"'
+
+
+def _key(key: str) -> str:
+    """A bare key if possible, else a quoted one."""
+    return key if _BARE_KEY.fullmatch(key) else _string(key)
 
 
 def _value(value: Any) -> str:
@@ -16,8 +39,7 @@ def _value(value: Any) -> str:
             return "inf" if value > 0 else "-inf"
         return repr(value)
     if isinstance(value, str):
-        escaped = value.replace("\\", "\\\\").replace('"', '\\"').replace("\n", "\\n")
-        return f'"{escaped}"'
+        return _string(value)
     if isinstance(value, list | tuple):
         return "[" + ", ".join(_value(v) for v in value) + "]"
     raise TypeError(f"cannot write {type(value).__name__} to TOML")
@@ -34,9 +56,9 @@ def _table(lines: list[str], prefix: str, table: dict[str, Any]) -> None:
         k: v for k, v in table.items() if not isinstance(v, dict) and not _is_table_array(v)
     }
     for key, value in scalars.items():
-        lines.append(f"{key} = {_value(value)}")
+        lines.append(f"{_key(key)} = {_value(value)}")
     for key, value in table.items():
-        name = f"{prefix}.{key}" if prefix else key
+        name = f"{prefix}.{_key(key)}" if prefix else _key(key)
         if isinstance(value, dict):
             lines.append("")
             lines.append(f"[{name}]")

@@ -9,6 +9,7 @@ and the file. See the built-in files in this folder for complete examples.
 from __future__ import annotations
 
 import math
+import os
 import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -17,6 +18,7 @@ from typing import Any
 import numpy as np
 
 from .. import avoidance, control, obstacles, plants
+from .._jit import MAX_MAGNITUDE
 from ..exceptions import InvalidInputError
 from ._toml import dumps
 
@@ -51,7 +53,7 @@ class _Table:
 
     def raw(self, key: str, default: Any = ...) -> Any:
         self.used.add(key)
-        if key not in self.data:
+        if self.data.get(key) is None:  # absent (a None from from_dict counts as absent)
             if default is ...:
                 raise self.error(key, "is required")
             return default
@@ -72,10 +74,12 @@ class _Table:
             return None
         if isinstance(value, bool) or not isinstance(value, int | float):
             raise self.error(key, f"must be a number, got {value!r}")
+        if not _finite(value):
+            raise self.error(
+                key, f"must be finite (|value| <= {MAX_MAGNITUDE:.0e}), got {value!r}"
+            )
         if integer and not (isinstance(value, int) or float(value).is_integer()):
             raise self.error(key, f"must be an integer, got {value!r}")
-        if not math.isfinite(value):
-            raise self.error(key, f"must be finite, got {value!r}")
         if positive and not value > 0:
             raise self.error(key, f"must be > 0, got {value!r}")
         if nonnegative and not value >= 0:
@@ -110,8 +114,8 @@ class _Table:
             raise self.error(key, f"must be a list of numbers, got {value!r}")
         if length is not None and len(value) != length:
             raise self.error(key, f"must have {length} entries, got {len(value)}")
-        if not all(math.isfinite(v) for v in value):
-            raise self.error(key, "must contain finite numbers")
+        if not all(_finite(v) for v in value):
+            raise self.error(key, f"must contain finite numbers (|value| <= {MAX_MAGNITUDE:.0e})")
         return tuple(float(v) for v in value)
 
     def matrix(self, key: str, columns: int, default: Any = ...) -> Any:
@@ -126,7 +130,7 @@ class _Table:
                 not isinstance(row, list)
                 or len(row) != columns
                 or not all(
-                    isinstance(v, int | float) and not isinstance(v, bool) and math.isfinite(v)
+                    isinstance(v, int | float) and not isinstance(v, bool) and _finite(v)
                     for v in row
                 )
             ):
@@ -141,6 +145,16 @@ class _Table:
                 f"{self.source}: unknown key{'s' if len(unknown) > 1 else ''} "
                 + ", ".join(f"'{self._key(k)}'" for k in unknown)
             )
+
+
+def _finite(value: int | float) -> bool:
+    """Whether a TOML number is finite and within the supported magnitude (TOML integers
+    are unbounded; one beyond the float range is not finite)."""
+    try:
+        number = float(value)
+    except OverflowError:
+        return False
+    return math.isfinite(number) and abs(number) <= MAX_MAGNITUDE
 
 
 def _clean(mapping: dict[str, Any]) -> dict[str, Any]:
@@ -528,7 +542,9 @@ class ExperimentSpec:
                 if (
                     not isinstance(integrators, list)
                     or not integrators
-                    or any(i not in plants.INTEGRATORS for i in integrators)
+                    or any(
+                        not isinstance(i, str) or i not in plants.INTEGRATORS for i in integrators
+                    )
                 ):
                     raise table.error(
                         "integrators", f"must be a list of {', '.join(plants.INTEGRATORS)}"
@@ -646,6 +662,10 @@ class Scene:
         reference = top.raw("reference", {})
         if not isinstance(reference, dict):
             raise top.error("reference", "must be a table")
+        try:
+            dumps({"reference": reference})
+        except (TypeError, AttributeError) as error:
+            raise top.error("reference", f"must hold TOML values only ({error})") from error
         scene = cls(
             name=name,
             title=top.text("title", name),
@@ -667,10 +687,34 @@ class Scene:
             raise top.error("controllers", "at least one controller is required")
         if experiment.kind == "disturbance" and not disturbances:
             raise top.error("disturbances", "a 'disturbance' experiment needs [[disturbances]]")
+        scene._check_buildable()
         return scene
+
+    def _check_buildable(self) -> None:
+        """Build every object once, so that a bad value fails at load time as a SceneError
+        naming the section (not later, inside an experiment)."""
+        built: dict[str, Any] = {}
+        parts: list[tuple[str, Any]] = [
+            ("obstacles", lambda: built.setdefault("obstacles", self.build_obstacles())),
+            ("plant", self.build_plant),
+            ("dynamics", lambda: self.dynamics.build(built["obstacles"])),
+        ]
+        parts += [
+            (f"controllers.{spec.name}", lambda spec=spec: spec.build(built["obstacles"]))
+            for spec in self.controllers
+        ]
+        for where, build in parts:
+            try:
+                build()
+            except InvalidInputError as error:
+                raise SceneError(f"{self.source}: [{where}] {error}") from error
 
     @classmethod
     def from_toml(cls, text: str, source: str = "<memory>") -> Scene:
+        if not isinstance(text, str):
+            raise SceneError(
+                f"{source}: expected the TOML text as a str, got {type(text).__name__}"
+            )
         try:
             data = tomllib.loads(text)
         except tomllib.TOMLDecodeError as error:
@@ -679,9 +723,13 @@ class Scene:
 
     @classmethod
     def load(cls, path: str | Path) -> Scene:
+        if not isinstance(path, str | os.PathLike):
+            raise SceneError(f"path: expected a file path, got {type(path).__name__}")
         path = Path(path)
         try:
             text = path.read_text(encoding="utf-8")
         except OSError as error:
             raise SceneError(f"{path}: cannot read the scene file ({error.strerror})") from error
+        except UnicodeDecodeError as error:
+            raise SceneError(f"{path}: not a UTF-8 text file ({error.reason})") from error
         return cls.from_toml(text, str(path))
