@@ -57,15 +57,3 @@ def normalize_row(array, row):
         scale = 1.0 / np.sqrt(norm2)
         for i in range(n):
             array[row, i] *= scale
-
-
-@jit
-def normalize(vector):
-    """Scale a 1-D ``vector`` to unit length in place (unchanged if it is zero)."""
-    norm2 = 0.0
-    for i in range(vector.shape[0]):
-        norm2 += vector[i] * vector[i]
-    if norm2 > 0.0:
-        scale = 1.0 / np.sqrt(norm2)
-        for i in range(vector.shape[0]):
-            vector[i] *= scale
