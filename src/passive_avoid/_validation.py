@@ -332,11 +332,3 @@ def flat(array: np.ndarray) -> np.ndarray:
     if array.ndim != 2:
         array = array.reshape(-1, array.shape[-1])
     return behaved(array)
-
-
-def same_shapes(arrays: Sequence[np.ndarray], names: Sequence[str]) -> None:
-    """Raise :class:`ShapeError` unless all ``arrays`` have the shape of the first."""
-    shape = arrays[0].shape
-    if all(a.shape == shape for a in arrays[1:]):
-        return
-    broadcast_batch(arrays, names)
