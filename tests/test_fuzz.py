@@ -577,7 +577,11 @@ def test_arbitrary_arrays(entry, value, position):
     others = {
         n: np.zeros(value.shape) if valid_shape else GOOD[n] for n in entry.vectors if n != name
     }
-    error = expected_error(value, entry.free)
+    defining = name == entry.defines
+    error = expected_error(value, entry.free or defining)
+    if error is None and defining and not entry.free and value.shape[-1] != N:
+        # N is read from this argument: it is valid alone, but its partners keep N = 2
+        error = ShapeError
     if error is not None:
         with raises_exactly(error, name):
             entry.call(**others, **{name: value})

@@ -173,3 +173,35 @@ def test_fused_closed_loop_equals_the_stage_by_stage_loop():
         np.testing.assert_allclose(fused.force, general.force, atol=1e-9)
         np.testing.assert_allclose(fused.distance, general.distance, atol=1e-12)
         np.testing.assert_allclose(fused.force_norm, general.force_norm, atol=1e-9)
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+@pytest.mark.parametrize("agents", [5, 300])
+def test_dimension_specialised_closed_loop_equals_the_general_loop(dim, agents):
+    """N = 2 runs the closed-loop kernel compiled for N = 2 (constant loop lengths), N = 3
+    the general one; the stage-by-stage loop runs serial kernels for 5 agents and
+    multi-threaded ones for 300. All must agree."""
+    rng = np.random.default_rng(dim)
+    obstacles = pa.ObstacleSet(
+        [
+            pa.Ellipsoid(np.r_[0.0, 0.6, np.zeros(dim - 2)], np.full(dim, 0.4), margin=0.05),
+            pa.Cuboid(np.r_[0.2, -0.6, np.zeros(dim - 2)], np.full(dim, 0.6)),
+        ]
+    )
+    ds = pa.ModulationAvoider(pa.LinearAttractor(np.r_[2.0, np.zeros(dim - 1)], max_speed=1.0),
+                              obstacles)  # fmt: skip
+    starts = np.r_[-2.0, np.zeros(dim - 1)] + 0.4 * rng.standard_normal((agents, dim))
+    plant = pa.PointMass(1.0, 0.01)
+    kwargs = dict(steps=60, velocity_noise=0.3, position_noise=0.002, seed=1, store_states=True)
+    fused = pa.simulate(pa.ObstacleAwareController(obstacles, 200, 100, 20), ds, plant, starts,
+                        **kwargs)  # fmt: skip
+    general = pa.simulate(
+        pa.ObstacleAwareController(obstacles, 200, 100, 20,
+                                   gravity_compensation=lambda x: np.zeros_like(x)),
+        ds, plant, starts, **kwargs,
+    )  # fmt: skip
+    assert np.all(np.isfinite(fused.position))
+    assert np.ptp(fused.position[-1], axis=0).max() > 0.1  # the agents went different ways
+    np.testing.assert_allclose(fused.position, general.position, atol=1e-12)
+    np.testing.assert_allclose(fused.force, general.force, atol=1e-9)
+    np.testing.assert_allclose(fused.gamma, general.gamma, atol=1e-12)

@@ -10,16 +10,16 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._jit import CHUNK, batch_kernel, chunks, prange
+from ._jit import CHUNK, STATIC_DIMENSION, chunks, prange, specialised_kernel
 from .avoidance._base_kernel import GIVEN, base_velocity
 from .avoidance._modulation_kernel import modulate_point
 from .control._damping_kernel import damping_force
-from .obstacles._kernel import carve, evaluate_point, geometry_scratch
+from .obstacles._kernel import evaluate_point, geometry_scratch
 from .obstacles._layout import body_velocity
 from .plants._point_mass_kernel import integrate_point
 
 
-@batch_kernel
+@specialised_kernel
 def closed_loop_step(
     x, xdot, seen, kinds, params, modulate, aware, moving, base_kind, base_params,
     base_given, tail_effect, controller, impulse, noise_v, sigma_v, noise_x, sigma_x,
@@ -36,17 +36,19 @@ def closed_loop_step(
     state, and the next state; ``total`` is scratch for the total force.
     """
     m, n = x.shape
+    if STATIC_DIMENSION:
+        if n != STATIC_DIMENSION:
+            raise ValueError("closed_loop_step: this copy is compiled for another dimension")
+        n = STATIC_DIMENSION
     k = kinds.shape[0]
     kicked = impulse.shape[0] > 0
     velocity_noise = noise_v.shape[0] > 0
     position_noise = noise_x.shape[0] > 0
     for c in prange(chunks(m)):
-        geometry, gamma, normal, ref_dir, distance, weights, rest = geometry_scratch(
-            n, k, (2 * k + 6) * n
-        )
-        velocity, at = carve(rest, 0, k, n)
-        work, at = carve(rest, at, k + 3, n)
-        basis, _ = carve(rest, at, 3, n)
+        geometry, gamma, normal, ref_dir, distance, weights = geometry_scratch(n, k)
+        velocity = np.empty((k, n))
+        work = np.empty((k + 3, n))
+        basis = np.empty((3, n))
         no_gamma = gamma[:0]
         no_normal = normal[:0]
         for p in range(c * CHUNK, min(m, (c + 1) * CHUNK)):
@@ -90,4 +92,5 @@ def closed_loop_step(
                 xdot_out[p, i] = xdot[p, i] + (
                     sigma_v[p] * noise_v[p, i] if velocity_noise else 0.0
                 )
-            integrate_point(x_out, xdot_out, total, p, inverse_mass, dt, scheme, x_out, xdot_out)
+            integrate_point(n, x_out, xdot_out, total, p, inverse_mass, dt, scheme, x_out,
+                            xdot_out)  # fmt: skip

@@ -172,20 +172,32 @@ def _run_fused(controller, field, plant, obstacle_set, x, v, steps, sigma_v, sig
     inverse = plant._inverse(dim)
     f_t, force_t, total = (np.empty((batch, dim)) for _ in range(3))
     x_next, v_next = np.empty_like(x), np.empty_like(v)
+    # noise is drawn into buffers allocated once (same numbers as fresh arrays; a new
+    # 10 000 x 2 array per step costs page faults)
+    noise_m = empty if sigma_m is None else np.empty_like(x)
+    noise_v = empty if sigma_v is None else np.empty_like(x)
+    noise_x = empty if sigma_x is None else np.empty_like(x)
+    seen = v if sigma_m is None else np.empty_like(x)
     for t in range(steps):
         if storing:
             positions[t], velocities[t] = x[keep], v[keep]
         given = empty if compiled else behaved(np.asarray(base.evaluate(x), dtype=np.float64))
-        seen = v if sigma_m is None else v + sigma_m * rng.standard_normal(x.shape)
-        noise_v = empty if sigma_v is None else rng.standard_normal(x.shape)
-        noise_x = empty if sigma_x is None else rng.standard_normal(x.shape)
+        if sigma_m is None:
+            seen = v
+        else:
+            rng.standard_normal(out=noise_m)
+            np.multiply(sigma_m, noise_m, out=seen)
+            seen += v
+        for draw in (noise_v, noise_x):
+            if draw.shape[0]:
+                rng.standard_normal(out=draw)
         closed_loop_step(
             batch, x, v, seen, kinds, params, modulate, aware, moving, base_kind, base_params,
             given, tail, controller._params, kicks.get(t, empty), noise_v,
             no_levels if sigma_v is None else sigma_v[:, 0], noise_x,
             no_levels if sigma_x is None else sigma_x[:, 0], inverse, plant.dt,
             plant._scheme, f_t, force_t, total, force_norm[t], gamma[t], distance[t],
-            x_next, v_next,
+            x_next, v_next, dimension=dim,
         )  # fmt: skip
         if obstacle_set is None or not len(obstacle_set):
             gamma[t], distance[t] = np.inf, np.inf

@@ -24,7 +24,7 @@ ROTATED = 2
 @jit
 def base_velocity(kind, params, points, p, out, row):
     """Write the base velocity ``f_b(x)`` [m/s] at ``x = points[p]`` into ``out[row]``."""
-    n = points.shape[1]
+    n = out.shape[1]
     if kind == LINEAR:
         gain = params[n]
         cap = params[n + 1]

@@ -17,7 +17,7 @@ import numpy as np
 
 from .._jit import CHUNK, batch_kernel, chunks, first_bad, jit, prange
 from ..obstacles._geometry import normalize_row
-from ..obstacles._kernel import carve, evaluate_point, geometry_scratch
+from ..obstacles._kernel import evaluate_point, geometry_scratch
 from ..obstacles._layout import body_velocity
 from ._base_kernel import GIVEN, base_velocity
 
@@ -209,13 +209,12 @@ def modulate(gamma, normal, ref_dir, base, obstacle_velocity, tail_effect, out):
     k = gamma.shape[1]
     moving = obstacle_velocity.shape[1] == k and k > 0
     for c in prange(chunks(m)):
-        buffer = np.empty(2 * k + (4 * k + 3) * n)
-        g = buffer[:k]
-        w = buffer[k : 2 * k]
-        nrm, at = carve(buffer, 2 * k, k, n)
-        ref, at = carve(buffer, at, k, n)
-        vel, at = carve(buffer, at, k, n)
-        work, _ = carve(buffer, at, k + 3, n)
+        g = np.empty(k)
+        w = np.empty(k)
+        nrm = np.empty((k, n))
+        ref = np.empty((k, n))
+        vel = np.empty((k, n))
+        work = np.empty((k + 3, n))
         for p in range(c * CHUNK, min(m, (c + 1) * CHUNK)):
             for o in range(k):
                 g[o] = gamma[p, o]
@@ -243,11 +242,9 @@ def avoid(points, kinds, params, moving, base_kind, base_params, base_given, tai
     m, n = points.shape
     k = kinds.shape[0]
     for c in prange(chunks(m)):
-        geometry, gamma, normal, ref_dir, distance, weights, rest = geometry_scratch(
-            n, k, (2 * k + 3) * n
-        )
-        velocity, at = carve(rest, 0, k, n)
-        work, _ = carve(rest, at, k + 3, n)
+        geometry, gamma, normal, ref_dir, distance, weights = geometry_scratch(n, k)
+        velocity = np.empty((k, n))
+        work = np.empty((k + 3, n))
         for p in range(c * CHUNK, min(m, (c + 1) * CHUNK)):
             if base_kind == GIVEN:
                 for i in range(n):

@@ -23,7 +23,7 @@ import numpy as np
 
 from .._jit import CHUNK, batch_kernel, chunks, first_bad, jit, prange
 from ..avoidance._modulation_kernel import obstacle_weights
-from ..obstacles._kernel import carve, evaluate_point, geometry_scratch
+from ..obstacles._kernel import evaluate_point, geometry_scratch
 
 # Layout of the parameter vector passed to the kernels.
 S_OBSTACLE, S_FOLLOW, S_COMPLIANT, GAMMA_CRITICAL, SPEED_CRITICAL, MAX_FORCE = range(6)
@@ -43,7 +43,7 @@ def damping_coefficients(gamma, normal, f, xdot, p, params, weights, basis):
     averaged normal, zero if ``|n| = 0``) and ``h`` into the rows of ``basis``; returns
     ``(a, b, c, d, w, w_p, gamma_min, n_norm, s_1, s_c_blend)``.
     """
-    n = f.shape[1]
+    n = basis.shape[1]
     k = gamma.shape[0]
     s_o = params[S_OBSTACLE]
     s_f = params[S_FOLLOW]
@@ -108,7 +108,7 @@ def damping_coefficients(gamma, normal, f, xdot, p, params, weights, basis):
 def damping_force(gamma, normal, f, xdot, p, params, weights, basis, out):
     """Control force ``D (f - xdot)`` at state ``p`` (eq:control_command, no gravity),
     norm-capped at ``params[MAX_FORCE]``, written into ``out[p]``."""
-    n = f.shape[1]
+    n = basis.shape[1]
     a, b, c, d, _, _, _, _, _, _ = damping_coefficients(
         gamma, normal, f, xdot, p, params, weights, basis
     )
@@ -170,8 +170,8 @@ def forces(points, xdot, f, kinds, params, controller, check, out):
     m, n = f.shape
     k = kinds.shape[0]
     for c in prange(chunks(m)):
-        work, gamma, normal, ref_dir, distance, weights, rest = geometry_scratch(n, k, 3 * n)
-        basis, _ = carve(rest, 0, 3, n)
+        work, gamma, normal, ref_dir, distance, weights = geometry_scratch(n, k)
+        basis = np.empty((3, n))
         for p in range(c * CHUNK, min(m, (c + 1) * CHUNK)):
             evaluate_point(points, p, kinds, params, work, gamma, normal, ref_dir, distance)
             damping_force(gamma, normal, f, xdot, p, controller, weights, basis, out)
@@ -191,11 +191,8 @@ def copy_geometry(gamma, normal, p, g, nrm):
 @jit
 def state_scratch(k, n):
     """Scratch for one state on precomputed geometry: ``(gamma (K), weights (K),
-    normal (K, N), basis (3, N))`` carved from one allocation."""
-    buffer = np.empty(2 * k + (k + 3) * n)
-    normal, at = carve(buffer, 2 * k, k, n)
-    basis, _ = carve(buffer, at, 3, n)
-    return buffer[:k], buffer[k : 2 * k], normal, basis
+    normal (K, N), basis (3, N))``."""
+    return np.empty(k), np.empty(k), np.empty((k, n)), np.empty((3, n))
 
 
 @batch_kernel

@@ -29,7 +29,7 @@ def evaluate_obstacle(points, p, kind, params, k, work, normal, normal_row, ref_
     (``Gamma = 0``) the direction is the local first axis. ``work`` is scratch
     ``(WORK_ROWS, N)``.
     """
-    n = points.shape[1]
+    n = work.shape[1]
     rotation_at, reference_at, shape_at, scaling_at, _, _, _ = layout(n)
     scaling = params[k, scaling_at]
     to_local(points, p, params, k, rotation_at, work, LOCAL)
@@ -75,25 +75,21 @@ def evaluate_obstacle(points, p, kind, params, k, work, normal, normal_row, ref_
 
 
 @jit
-def carve(buffer, start, rows, cols):
-    """A ``(rows, cols)`` view of ``buffer`` from ``start``; returns it and the next start.
-
-    The kernels allocate one scratch buffer per chunk of points and carve it, instead of
-    allocating several small arrays."""
-    stop = start + rows * cols
-    return buffer[start:stop].reshape((rows, cols)), stop
-
-
-@jit
-def geometry_scratch(n, k, extra):
+def geometry_scratch(n, k):
     """Scratch for :func:`evaluate_point`: ``(work, gamma, normal, ref_dir, distance,
-    weights, rest)`` where ``rest`` holds ``extra`` more floats."""
-    buffer = np.empty(WORK_ROWS * n + 2 * k * n + 3 * k + extra)
-    work, at = carve(buffer, 0, WORK_ROWS, n)
-    normal, at = carve(buffer, at, k, n)
-    ref_dir, at = carve(buffer, at, k, n)
-    rows, at = carve(buffer, at, 3, k)
-    return work, rows[0], normal, ref_dir, rows[1], rows[2], buffer[at:]
+    weights)``.
+
+    The kernels allocate scratch once per chunk of points, each array on its own: the
+    strides of a fresh ``(rows, n)`` array are known to the compiler (those of a reshaped
+    view are not), which matters when ``n`` is a compile-time constant."""
+    return (
+        np.empty((WORK_ROWS, n)),
+        np.empty(k),
+        np.empty((k, n)),
+        np.empty((k, n)),
+        np.empty(k),
+        np.empty(k),
+    )
 
 
 @jit

@@ -25,7 +25,7 @@ def layout(n):
 @jit
 def to_local(points, p, params, k, rotation_at, work, row):
     """``work[row] = R^T (x - c)`` for the point ``points[p]`` and obstacle ``k``."""
-    n = points.shape[1]
+    n = work.shape[1]
     for i in range(n):
         acc = 0.0
         for j in range(n):
@@ -47,7 +47,7 @@ def to_world(work, row, params, k, rotation_at, out, out_row):
 @jit
 def body_velocity(points, p, params, k, out, out_row):
     """Velocity of obstacle ``k``'s body at ``x = points[p]``: ``v + omega x (x - c)``."""
-    n = points.shape[1]
+    n = out.shape[1]
     _, _, _, _, linear, angular, _ = layout(n)
     for i in range(n):
         out[out_row, i] = params[k, linear + i]

@@ -10,14 +10,14 @@ TRAPEZOID = 2
 
 
 @jit
-def integrate_point(x, xdot, force, p, inverse_mass, dt, scheme, x_out, xdot_out):
-    """One step of ``M xddot = force`` for agent ``p`` (rows of the ``(M, N)`` arrays).
+def integrate_point(n, x, xdot, force, p, inverse_mass, dt, scheme, x_out, xdot_out):
+    """One step of ``M xddot = force`` for agent ``p`` (rows of the ``(M, n)`` arrays; ``n``
+    is passed so that a kernel compiled for one dimension can make it a constant).
 
     * ``EULER``: ``x += dt xdot_t``, ``xdot += dt M^{-1} force`` (eq:discrete_time_dynamics);
     * ``SEMI_IMPLICIT``: velocity first, then ``x += dt xdot_{t+1}``;
     * ``TRAPEZOID``: ``x += dt (xdot_t + xdot_{t+1}) / 2`` (the authors' scripts).
     """
-    n = x.shape[1]
     for i in range(n):
         acceleration = 0.0
         for j in range(n):
@@ -44,5 +44,5 @@ def integrate(x, xdot, force, inverse_mass, dt, scheme, check, x_out, xdot_out):
         if first_bad(force) >= 0:
             return 2
     for p in prange(x.shape[0]):
-        integrate_point(x, xdot, force, p, inverse_mass, dt, scheme, x_out, xdot_out)
+        integrate_point(x.shape[1], x, xdot, force, p, inverse_mass, dt, scheme, x_out, xdot_out)
     return -1
