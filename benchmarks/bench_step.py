@@ -83,15 +83,29 @@ print(time.perf_counter() - start)
 """
 
 
-def first_call_seconds(cache_dir: str | None) -> float:
-    """Wall time of import + the first control step in a fresh process."""
+_FIRST_SIMULATE = """
+import time
+start = time.perf_counter()
+import numpy as np
+import passive_avoid as pa
+from scenes import velocity_noise_scene
+obstacles, base, dt = velocity_noise_scene()
+ds = pa.ModulationAvoider(base, obstacles)
+controller = pa.ObstacleAwareController(obstacles, 45.0, 40.0, 5.0)
+pa.simulate(controller, ds, pa.PointMass(1.0, dt), np.zeros((1000, 2)), steps=2)
+print(time.perf_counter() - start)
+"""
+
+
+def first_call_seconds(cache_dir: str | None, script: str = _FIRST_CALL) -> float:
+    """Wall time of import + the first control step (or ``script``) in a fresh process."""
     import subprocess
 
     env = dict(os.environ)
     if cache_dir is not None:
         env["NUMBA_CACHE_DIR"] = cache_dir
     done = subprocess.run(
-        [sys.executable, "-c", _FIRST_CALL],
+        [sys.executable, "-c", script],
         env=env,
         check=True,
         capture_output=True,
@@ -160,12 +174,11 @@ def main() -> None:
 
     agents = 10_000
     steps = 50 if args.quick else 200
-    rate = float(
-        np.median([batched_throughput(two, two_base, dt2, agents, steps) for _ in range(3)])
-    )
+    rates = [batched_throughput(two, two_base, dt2, agents, steps) for _ in range(5)]
     print(
         f"\nbatched, {agents} agents, two boxes (simulate, velocity noise): "
-        f"{rate:.3g} agent-steps/s (target >= 5e6)"
+        f"{np.median(rates):.3g} agent-steps/s (median of 5 runs, range {min(rates):.3g}-"
+        f"{max(rates):.3g}; target >= 5e6)"
     )
 
     import tempfile
@@ -173,9 +186,15 @@ def main() -> None:
     with tempfile.TemporaryDirectory() as cold:
         compile_s = first_call_seconds(cold)
         cached_s = first_call_seconds(cold)
+        simulate_s = first_call_seconds(cold, _FIRST_SIMULATE)
+        simulate_cached_s = first_call_seconds(cold, _FIRST_SIMULATE)
     print(
         f"\nimport + first control step in a new process: {compile_s:.1f} s with an empty "
         f"numba cache (compiles the kernels it needs), {cached_s:.2f} s once cached"
+    )
+    print(
+        f"import + first 2-D simulate (1000 agents) in a new process: {simulate_s:.1f} s "
+        f"with that cache (compiles the per-step kernel), {simulate_cached_s:.2f} s once cached"
     )
 
     print("\nScaling with the number of obstacles K (3-D, full step, median us):")

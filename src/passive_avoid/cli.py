@@ -41,10 +41,6 @@ def _stderr_line(message: str) -> None:
     print(f"  {message}", file=sys.stderr)
 
 
-def _stderr_line(message: str) -> None:
-    print(f"  {message}", file=sys.stderr)
-
-
 def _require_matplotlib() -> None:
     try:
         import matplotlib  # noqa: F401
@@ -66,6 +62,11 @@ def _run_scenes(scene_refs: Sequence[str | Path], args: argparse.Namespace) -> i
     figure_dir = out / "figures"
     results, written = [], {}
     scenes = [load_scene(ref) for ref in scene_refs]
+    print(
+        f"passive-avoid {__version__}: the first run after installation compiles the kernels "
+        "before the first bar moves (about a minute, once; then cached)",
+        file=sys.stderr,
+    )
     for scene in scenes:
         with _progress_bar(total_steps(scene, args.epochs), scene.name) as bar:
             result = run_scene(scene, epochs=args.epochs, seed=args.seed, progress=bar.update)
