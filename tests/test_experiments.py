@@ -6,10 +6,10 @@ import json
 import numpy as np
 import pytest
 
-from passive_avoid.cli import main
 from passive_avoid.experiments import bootstrap_mean_ci, run_scene, summarize, wilson_interval
-from passive_avoid.experiments.report import CSV_COLUMNS
-from passive_avoid.scenes import load_scene
+from passive_avoid.experiments.cli import main
+from passive_avoid.experiments.reporting.report import CSV_COLUMNS
+from passive_avoid.experiments.scenes import load_scene
 
 
 def test_wilson_interval_matches_the_closed_form():

@@ -18,7 +18,7 @@ min_gamma / min_distance / velocity / step / set_pose / __init__, the shape cons
 geometry, evaluate), LinearAttractor / ConstantVelocity / RotatedLinear / CallableField,
 both controllers' force / damping / diagnostics and constructors, orthonormal_basis,
 PointMass (constructor, step, acceleration), simulate, the analysis functions, and
-scene loading (Scene.from_toml / from_dict / load, load_scene).
+scene loading (scene_from_toml, scene_from_dict, load_scene).
 """
 
 from __future__ import annotations
@@ -47,7 +47,14 @@ from passive_avoid.exceptions import (
     NonFiniteError,
     ShapeError,
 )
-from passive_avoid.scenes import BUILTIN_SCENES, Scene, SceneError, load_scene
+from passive_avoid.experiments.scenes import (
+    BUILTIN_SCENES,
+    SceneError,
+    builtin_scene_path,
+    load_scene,
+    scene_from_dict,
+    scene_from_toml,
+)
 
 N = 2
 LIMIT = 1e150  # passive_avoid._jit.MAX_MAGNITUDE, the documented supported magnitude
@@ -1239,7 +1246,7 @@ def test_point_mass_check_flag():
 
 
 def _scene_text(name: str = "qualitative") -> str:
-    return load_scene(name).to_toml()
+    return builtin_scene_path(name).read_text(encoding="utf-8")
 
 
 SCENE_CHANGES = [
@@ -1273,7 +1280,7 @@ def test_malformed_scene_values_raise_scene_errors(old, new, key):
     text = _scene_text()
     assert old in text
     with pytest.raises(SceneError) as info:
-        Scene.from_toml(text.replace(old, new, 1), "scene.toml")
+        scene_from_toml(text.replace(old, new, 1), "scene.toml")
     assert "scene.toml" in str(info.value)
     assert key in str(info.value), str(info.value)
 
@@ -1291,12 +1298,12 @@ def test_scene_loading_rejects_bad_sources(tmp_path):
     ]:
         with pytest.raises(SceneError, match=fragment):
             load_scene(path)
-    with raises_exactly(SceneError, "path", "expected a file path"):
-        Scene.load(3.5)
+    with raises_exactly(SceneError, "scene", "expected a built-in scene name or a file path"):
+        load_scene(3.5)
     with pytest.raises(SceneError, match="as a str"):
-        Scene.from_toml(_scene_text().encode())
+        scene_from_toml(_scene_text().encode())
     with pytest.raises(SceneError, match="not valid TOML"):
-        Scene.from_toml("name = [", "broken.toml")
+        scene_from_toml("name = [", "broken.toml")
 
 
 JUNK = st.one_of(
@@ -1335,10 +1342,10 @@ def test_scenes_with_random_junk_load_or_raise_scene_errors(name, data, junk):
     path = data.draw(st.sampled_from(_leaves(document)))
     mutated = _replaced(document, path, junk)
     try:
-        scene = Scene.from_dict(mutated, "fuzz.toml")
+        scene = scene_from_dict(mutated, "fuzz.toml")
     except SceneError as error:
         assert "fuzz.toml" in str(error)
         return
     # accepted: it builds, and round-trips
     scene.build_obstacles()
-    assert Scene.from_toml(scene.to_toml(), "again.toml").to_dict() == scene.to_dict()
+    assert scene_from_toml(scene.to_toml(), "again.toml").to_dict() == scene.to_dict()

@@ -6,12 +6,12 @@ import numpy as np
 import pytest
 
 import passive_avoid as pa
-from passive_avoid.cli import main
-from passive_avoid.scenes import load_scene
-from passive_avoid.verify import verify_scene
-from passive_avoid.verify.continuity import check_continuity
-from passive_avoid.verify.passivity import check_passivity
-from passive_avoid.verify.sampling import sample_states
+from passive_avoid.experiments.cli import main
+from passive_avoid.experiments.scenes import load_scene
+from passive_avoid.experiments.verify import verify_scene
+from passive_avoid.experiments.verify.continuity import check_continuity
+from passive_avoid.experiments.verify.passivity import check_passivity
+from passive_avoid.experiments.verify.sampling import sample_states
 
 
 @pytest.fixture(scope="module")

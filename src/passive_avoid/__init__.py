@@ -3,13 +3,15 @@
 Implements Huber, Trinca, Slotine, Billard, *Passive Obstacle-Aware Control to Follow
 Desired Velocities*, RA-L 2024, for batches of agents in any dimension N >= 2. The package
 layout follows the paper's block diagram: ``obstacles`` -> ``avoidance`` (desired velocity)
--> ``control`` (damping controllers) -> ``plants``; ``analysis`` holds the paper's
-guarantees as functions and ``simulation`` closes the loop.
+-> ``control`` (damping controllers) -> ``plants`` (the point mass, the ``Plant`` protocol)
+and ``robots`` (the Franka Panda in MuJoCo); ``analysis`` holds the paper's guarantees as
+functions and ``simulation`` closes the loop. The paper's experiments, the reports and the
+command line live in ``passive_avoid.experiments``, which the library never imports.
 """
 
 from importlib.metadata import PackageNotFoundError, version
 
-from . import analysis, avoidance, control, exceptions, obstacles, plants
+from . import analysis, avoidance, control, exceptions, obstacles, plants, robots
 from .analysis import check_discrete_stability, recommended_gains
 from .avoidance import (
     ConstantVelocity,
@@ -64,5 +66,6 @@ __all__ = [
     "orthonormal_basis",
     "plants",
     "recommended_gains",
+    "robots",
     "simulate",
 ]

@@ -48,3 +48,11 @@ class UnstableGainsError(InvalidParameterError):
 
     See :func:`passive_avoid.analysis.check_discrete_stability` (the paper's appendix lemma).
     """
+
+
+class SceneError(InvalidInputError):
+    """A scene file is malformed: unknown key, missing key or a value a constructor rejects.
+
+    Raised by the scene reader of ``passive_avoid.experiments``; the message names the file
+    and the key path (``file.toml: [obstacles[1]] margin: ...``).
+    """

@@ -1,9 +1,15 @@
 """Reproduce the paper's evaluation: batched runs, statistics, claims, figures, report."""
 
-from .metrics import RunMetrics, run_metrics
-from .runner import GainRun, LevelSummary, SceneResult, run_scene, total_steps
-from .runs import RunTable
-from .statistics import Interval, SampleSummary, bootstrap_mean_ci, summarize, wilson_interval
+from .point_mass.metrics import RunMetrics, run_metrics
+from .point_mass.runner import GainRun, LevelSummary, SceneResult, run_scene, total_steps
+from .reporting.runs import RunTable
+from .reporting.statistics import (
+    Interval,
+    SampleSummary,
+    bootstrap_mean_ci,
+    summarize,
+    wilson_interval,
+)
 
 __all__ = [
     "GainRun",

@@ -12,7 +12,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from .runner import LevelSummary, SceneResult
+from .point_mass.runner import LevelSummary, SceneResult
 
 
 class Claim(NamedTuple):

@@ -49,10 +49,11 @@ def robot_claims(results: Any) -> list[Claim]:
 
 
 def run_robot(
-    out: Path, seed: int, progress: Callable[[str], None] | None = None
+    scene: Any, out: Path, seed: int, progress: Callable[[str], None] | None = None
 ) -> tuple[str, dict[str, Any], list[Claim]]:
-    """Run the Panda experiment if MuJoCo is installed; report section, summary, claims."""
-    from ..plants.panda import simulation_available
+    """Run the Panda experiment of ``scene`` (a :class:`PandaScene`, or its name when MuJoCo
+    is not installed: then the section says how to install it); section, summary, claims."""
+    from ..robots.panda import simulation_available
 
     if not simulation_available():
         text = (
@@ -61,9 +62,10 @@ def run_robot(
             "`passive-avoid panda`).\n"
         )
         return text, {"panda": "skipped: passive-avoid[sim] not installed"}, []
-    from ..plants.panda import markdown_table, results_record, run_experiment
+    from .panda.experiment import run_experiment
+    from .panda.report import markdown_table, results_record
 
-    results = run_experiment(seed=seed, out_dir=out / "panda", progress=progress)
+    results = run_experiment(seed=seed, out_dir=out / "panda", progress=progress, scene=scene)
     figures = [p for p in results.files.values() if Path(p).suffix == ".png"]
     text = "\n".join(
         [

@@ -1,0 +1,418 @@
+"""Command-line interface: ``passive-avoid <command>``.
+
+* ``reproduce``: every built-in experiment of the paper, report + figures + data;
+* ``run SCENE``: one scene file (point-mass or Panda), same outputs;
+* ``panda``: the paper's Franka Panda experiment in MuJoCo (needs ``[sim]``);
+* ``check-gains``: the discrete-time bound verdict and the paper's recommended gains;
+* ``verify``: the paper's guarantees as executable checks, with a report;
+* ``demo``: the qualitative scene, printed (a ten-second smoke test).
+
+Every error a user can cause (a bad argument, a bad scene file, an unwritable ``--out``) is
+one line on stderr and exit status 2; outputs are written into a staging folder that
+replaces ``--out`` only when the run completes.
+"""
+
+from __future__ import annotations
+
+import argparse
+import shlex
+import sys
+import time
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any, NoReturn
+
+import numpy as np
+
+from .. import __version__
+from ..exceptions import InvalidParameterError, PassiveAvoidError
+
+PROG = "passive-avoid"
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse, with its errors as one line and exit status 2 (no usage dump)."""
+
+    def error(self, message: str) -> NoReturn:
+        self.exit(2, f"{self.prog}: error: {message} (see --help)\n")
+
+
+def _count(minimum: int):
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
+        if value < minimum:
+            raise argparse.ArgumentTypeError(f"must be >= {minimum}, got {value}")
+        return value
+
+    return parse
+
+
+def _progress_bar(total: int, description: str):
+    from tqdm import tqdm
+
+    return tqdm(
+        total=total,
+        desc=f"{description:<16}",
+        unit="step",
+        mininterval=0.5,
+        file=sys.stderr,
+        leave=True,
+        dynamic_ncols=True,
+    )
+
+
+def _stderr_line(message: str) -> None:
+    print(f"  {message}", file=sys.stderr)
+
+
+def _command_line() -> str:
+    return f"{PROG} " + " ".join(shlex.quote(a) for a in sys.argv[1:])
+
+
+def _require_matplotlib() -> None:
+    try:
+        import matplotlib  # noqa: F401
+    except ImportError as error:  # pragma: no cover - depends on the installation
+        raise InvalidParameterError(
+            'figures need matplotlib; install it with `pip install "passive-avoid[plot]"`'
+        ) from error
+
+
+def _run_scenes(scenes: list[Any], args: argparse.Namespace, robot: Any = None) -> int:
+    """Run point-mass scenes (and the Panda scene ``robot``) into ``args.out``."""
+    from . import run_scene, total_steps
+    from .claims import check_claims
+    from .point_mass import figures
+    from .reporting.outputs import staged_directory
+    from .reporting.report import write_outputs
+    from .robot import run_robot
+
+    _require_matplotlib()
+    started = time.perf_counter()
+    with staged_directory(args.out) as out:
+        figure_dir = out / "figures"
+        results, written = [], {}
+        for scene in scenes:
+            with _progress_bar(total_steps(scene, args.epochs), scene.name) as bar:
+                result = run_scene(scene, epochs=args.epochs, seed=args.seed, progress=bar.update)
+            results.append(result)
+            written[scene.name] = figures.scene_figures(result, figure_dir)
+        written["analysis"] = figures.passivity_figure(figure_dir)
+        written["analysis"] += figures.damping_basis_figure(figure_dir)
+        sections: list[str] = []
+        extra: dict = {}
+        extra_claims = []
+        if robot is not None:
+            print("robot arm (MuJoCo): conditions x trials", file=sys.stderr)
+            section, summary, extra_claims = run_robot(robot, out, args.seed, _stderr_line)
+            sections.append(section)
+            extra.update(summary)
+            if not extra_claims:
+                print("  skipped: " + section.splitlines()[2], file=sys.stderr)
+        elapsed = time.perf_counter() - started
+        report = write_outputs(
+            results,
+            out,
+            command=_command_line(),
+            seed=args.seed,
+            epochs=args.epochs,
+            elapsed=elapsed,
+            figures=written,
+            extra_sections=sections,
+            extra_summary=extra,
+            extra_claims=extra_claims,
+        )
+    claims = [c for r in results for c in check_claims(r)] + extra_claims
+    print(
+        f"\nwrote {args.out / report.name} ({len(claims)} claims: "
+        f"{sum(c.holds is True for c in claims)} hold, "
+        f"{sum(c.holds is False for c in claims)} do not) in {elapsed:.1f} s"
+    )
+    for claim in claims:
+        mark = {True: "holds", False: "FAILS", None: "n/a  "}[claim.holds]
+        print(f"  [{mark}] {claim.experiment}: {claim.paper}")
+    return 0
+
+
+def _reproduce(args: argparse.Namespace) -> int:
+    from ..robots.panda import simulation_available
+    from .scenes import BUILTIN_SCENES, PANDA_SCENE, load_scene
+
+    choices = [*BUILTIN_SCENES, PANDA_SCENE]
+    names = list(BUILTIN_SCENES)
+    if args.only:
+        unknown = sorted(set(args.only) - set(choices))
+        if unknown:
+            raise InvalidParameterError(
+                f"--only: unknown experiment(s) {', '.join(unknown)}; "
+                f"choose from {', '.join(choices)}"
+            )
+        names = [n for n in names if n in args.only]
+    wants_robot = not args.only or PANDA_SCENE in args.only
+    robot = PANDA_SCENE if wants_robot else None
+    if robot is not None and simulation_available():
+        robot = load_scene(PANDA_SCENE)
+    return _run_scenes([load_scene(n) for n in names], args, robot)
+
+
+def _run(args: argparse.Namespace) -> int:
+    from .scenes import PandaScene, load_scene
+
+    scene = load_scene(args.scene)
+    if isinstance(scene, PandaScene):
+        return _run_scenes([], args, scene)
+    return _run_scenes([scene], args)
+
+
+def _panda(args: argparse.Namespace) -> int:
+    from ..robots.panda._deps import INSTALL_HINT, simulation_available
+
+    if not simulation_available():
+        raise InvalidParameterError(f"panda: MuJoCo or example-robot-data missing: {INSTALL_HINT}")
+    if args.video is not None and args.video.suffix.lower() != ".mp4":
+        raise InvalidParameterError(f"--video: expected a .mp4 path, got {args.video}")
+    from .panda.experiment import run_experiment
+    from .panda.report import text_table
+    from .reporting.outputs import staged_directory
+    from .scenes import PANDA_SCENE, PandaScene, load_scene
+
+    scene = load_scene(PANDA_SCENE if args.scene is None else args.scene)
+    if not isinstance(scene, PandaScene):
+        raise InvalidParameterError(
+            f"--scene: {args.scene} is not a Panda scene ([experiment] kind = 'panda')"
+        )
+    with staged_directory(args.out) as out:
+        video = None
+        if args.video is not None:
+            video = args.video if args.video.is_absolute() else out / args.video
+        results = run_experiment(
+            trials=args.trials,
+            seed=args.seed,
+            out_dir=out,
+            progress=None if args.quiet else print,
+            scene=scene,
+            video=video,
+        )
+    print()
+    print(text_table(results))
+    for kind, path in results.files.items():
+        final = args.out / Path(path).relative_to(out) if Path(path).is_relative_to(out) else path
+        print(f"  {kind:<15} {final}")
+    return 0
+
+
+def _check_gains(args: argparse.Namespace) -> int:
+    from ..analysis import discrete_stability, recommended_gains
+
+    gains = [g for g in (args.s_obstacle, args.s_follow, args.s_compliant) if g is not None]
+    recommended = recommended_gains(args.mass, args.dt)
+    print(
+        f"mass {args.mass:g} kg, dt {args.dt:g} s: bound 2 min eig(M) / dt = "
+        f"{2 * recommended.s_follow:g} N s/m"
+    )
+    print(
+        f"recommended (appendix): s_obstacle = {recommended.s_obstacle:g} (on the bound: "
+        "the error along that direction flips sign without decaying), "
+        f"s_follow = {recommended.s_follow:g} (deadbeat), "
+        f"s_compliant = {recommended.s_compliant:g} N s/m"
+    )
+    if not gains:
+        return 0
+    verdict = discrete_stability(gains, args.mass, args.dt)
+    print(
+        f"largest damping {verdict.largest_damping:g} N s/m, max |1 - dt s / m| = "
+        f"{verdict.spectral_radius:.4g}: "
+        + ("stable" if verdict.stable else "UNSTABLE (the velocity error grows every step)")
+    )
+    return 0 if verdict.stable else 1
+
+
+def _verify(args: argparse.Namespace) -> int:
+    from .reporting.outputs import staged_directory
+    from .verify import DEFAULT_SCENES, verify, write_report
+
+    started = time.perf_counter()
+    scenes = args.scenes or list(DEFAULT_SCENES)
+    verification = verify(
+        scenes,
+        samples=args.samples,
+        seed=args.seed,
+        progress=lambda name: print(f"verifying {name} ...", file=sys.stderr),
+    )
+    with staged_directory(args.out) as out:
+        path = write_report(verification, out, _command_line())
+    results = verification.results
+    print(
+        f"wrote {args.out / path.name}: {len(results)} checks, "
+        f"{len(verification.unexpected)} unexpected ({time.perf_counter() - started:.1f} s)"
+    )
+    for r in results:
+        flag = "ok " if r.as_expected else "!! "
+        print(f"  {flag}{r.outcome:<5} (expected {r.expected:<5}) {r.check}: {r.subject}")
+    return 0 if not verification.unexpected else 1
+
+
+def _demo(args: argparse.Namespace) -> int:
+    from . import run_scene
+    from .scenes import load_scene
+
+    scene = load_scene("qualitative")
+    result = run_scene(scene)
+    print("Qualitative scene (dt 0.01 s, 400 steps): minimum distance to the inflated")
+    print("surface [m] per start; negative means a collision.\n")
+    labels = scene.start.labels
+    print(f"{'controller':<30}" + "".join(f"{label:>26}" for label in labels))
+    runs = result.runs
+    for spec in scene.controllers:
+        for condition in ("disturbed", "undisturbed"):
+            mask = runs.where(controller=spec.name, condition=condition)
+            values = runs["min_distance"][mask]
+            print(
+                f"{spec.label + ' ' + condition:<30}"
+                + "".join(f"{v:>26.3f}" for v in np.asarray(values, dtype=float))
+            )
+    return 0
+
+
+def _add_outputs(parser: argparse.ArgumentParser, default_out: str) -> None:
+    parser.add_argument(
+        "--out",
+        type=Path,
+        default=Path(default_out),
+        help=f"output folder (default {default_out})",
+    )
+    parser.add_argument(
+        "--epochs",
+        type=_count(1),
+        default=10,
+        help="runs per noise level (default 10, the paper's)",
+    )
+    parser.add_argument("--seed", type=_count(0), default=0, help="seed of the noise (default 0)")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = _Parser(
+        prog=PROG,
+        description="Passive obstacle-aware control to follow desired velocities "
+        "(Huber et al., RA-L 2024).",
+    )
+    parser.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
+    commands = parser.add_subparsers(
+        dest="command", required=True, metavar="COMMAND", parser_class=_Parser
+    )
+    command = commands.add_parser
+    reproduce = command(
+        "reproduce",
+        help="run the paper's evaluation: report, figures, data",
+        description="Run every built-in experiment of the paper and write DIR/report.md, "
+        "DIR/figures/*.png|svg, DIR/data/*.csv and DIR/summary.json.",
+    )
+    _add_outputs(reproduce, "results")
+    reproduce.add_argument(
+        "--only",
+        nargs="+",
+        metavar="NAME",
+        help="run only these experiments (scene names, or 'panda')",
+    )
+    reproduce.set_defaults(handler=_reproduce)
+
+    run = command(
+        "run",
+        help="run one scene file (TOML)",
+        description="Run one scene file (point-mass or Panda); same outputs as reproduce.",
+    )
+    run.add_argument("scene", help="path to a scene .toml file, or a built-in scene name")
+    _add_outputs(run, "results")
+    run.set_defaults(handler=_run)
+
+    panda = command(
+        "panda",
+        help="simulate the paper's Franka Panda experiment in MuJoCo (needs [sim])",
+        description="Franka Panda passing a cube, pushed toward it (Huber et al., RA-L 2024, "
+        "sec. V-D): obstacle-aware vs velocity-preserving vs undisturbed, the paper's table "
+        "beside the simulated one, figures and an optional MP4.",
+    )
+    panda.add_argument(
+        "--trials", type=_count(1), default=None, metavar="N",
+        help="trials per condition (default: the scene file's, 10)",
+    )  # fmt: skip
+    panda.add_argument(
+        "--seed", type=_count(0), default=None,
+        help="seed of the per-trial randomisation (default: the scene file's, 0)",
+    )  # fmt: skip
+    panda.add_argument(
+        "--out", type=Path, default=Path("results/panda"), metavar="DIR",
+        help="output folder (default: results/panda)",
+    )  # fmt: skip
+    panda.add_argument(
+        "--video", type=Path, default=None, metavar="PATH.mp4",
+        help="also render an MP4 (needs [video]; relative paths go into --out)",
+    )  # fmt: skip
+    panda.add_argument(
+        "--scene", type=Path, default=None, metavar="FILE.toml",
+        help="scene file (default: the built-in scene 'panda')",
+    )  # fmt: skip
+    panda.add_argument("--quiet", action="store_true", help="no per-trial progress lines")
+    panda.set_defaults(handler=_panda)
+
+    gains = command(
+        "check-gains",
+        help="discrete-time stability verdict and recommended gains",
+        description="Check damping values against the bound s <= 2 min eig(M) / dt "
+        "(the paper's appendix lemma); exit code 1 if they violate it.",
+    )
+    gains.add_argument("--mass", type=float, required=True, help="(smallest) mass [kg]")
+    gains.add_argument("--dt", type=float, required=True, help="control period [s]")
+    gains.add_argument("--s-obstacle", type=float, help="damping toward obstacles [N s/m]")
+    gains.add_argument("--s-follow", type=float, help="damping along the motion [N s/m]")
+    gains.add_argument("--s-compliant", type=float, help="compliant damping [N s/m]")
+    gains.set_defaults(handler=_check_gains)
+
+    check = command(
+        "verify",
+        help="check the paper's guarantees on scenes and write a report",
+        description="Passivity, energy balance / BIBO, discrete bound, collision lemma and "
+        "continuity checks; writes DIR/verification.md and .json. Exit code 1 if any check "
+        "does not come out as expected.",
+    )
+    check.add_argument(
+        "scenes",
+        nargs="*",
+        metavar="SCENE",
+        help="scene files or built-in names (default: the paper's scenes)",
+    )
+    check.add_argument("--samples", type=_count(1), default=2000, help="states sampled per scene")
+    check.add_argument("--seed", type=_count(0), default=0, help="seed of the sampling")
+    check.add_argument("--out", type=Path, default=Path("results/verify"), help="output folder")
+    check.set_defaults(handler=_verify)
+
+    demo = command("demo", help="print the qualitative scene for both controllers")
+    demo.set_defaults(handler=_demo)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        if hasattr(args, "out"):
+            from .reporting.outputs import check_output_dir
+
+            args.out = check_output_dir(args.out)
+        return int(args.handler(args))
+    except PassiveAvoidError as error:
+        print(f"{PROG}: error: {error}", file=sys.stderr)
+        return 2
+    except OSError as error:
+        print(f"{PROG}: error: {error.strerror or error}: {error.filename or ''}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print(f"{PROG}: interrupted; earlier outputs are unchanged", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

@@ -1,0 +1,108 @@
+"""The robot-arm experiment (tab:evaluation_on_robot_arm): trials of the three conditions.
+
+:func:`run_experiment` draws ``trials`` seeded randomisations (start offset, push time,
+magnitude and direction), runs every condition on every draw (common random numbers:
+trial ``i`` of each condition gets the same draw), summarises the metrics and, given an
+output folder, writes the table, the JSON record and the figures.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable
+from pathlib import Path
+
+from ... import __version__
+from ...exceptions import InvalidParameterError
+from ...robots.panda.arm import PandaArm
+from ..scenes import PANDA_SCENE, PandaScene, load_scene
+from .metrics import summarize
+from .push import draw_trials
+from .results import PandaResults, Timing
+from .trial import TrialResult, build_model, make_controller, run_trial, start_configuration
+
+Progress = Callable[[str], None]
+
+
+def _progress_line(result: TrialResult, trials: int) -> str:
+    m = result.metrics
+    reach = "never" if math.isnan(m.time_to_reach) else f"{m.time_to_reach:.2f} s"
+    return (
+        f"[panda] {result.condition:<19} trial {result.draw.index + 1:>2}/{trials}: closest "
+        f"{1000 * m.closest_distance:6.1f} mm, max force {m.max_force:5.1f} N, collision "
+        f"{'yes' if m.collided else 'no '}, reached {reach} ({result.wall_time:.2f} s wall, "
+        f"{result.real_time_factor:.0f}x real time)"
+    )
+
+
+def run_experiment(
+    trials: int | None = None,
+    seed: int | None = None,
+    out_dir: Path | str | None = None,
+    progress: Progress | None = print,
+    *,
+    scene: PandaScene | None = None,
+    video: Path | str | None = None,
+) -> PandaResults:
+    """Run the robot experiment and (optionally) write its outputs.
+
+    Args:
+        trials: Trials per condition (default: the scene file's ``[experiment] trials``).
+        seed: Seed of the randomisation (default: the scene file's ``[experiment] seed``).
+        out_dir: Folder for ``panda_table.md``, ``panda_table.txt``, ``panda_results.json``,
+            ``panda_trajectories.png`` and ``panda_distance_force.png`` (none if ``None``).
+        progress: Called with one line per trial (``None``: silent).
+        scene: Parameters (default: the built-in scene ``panda``).
+        video: Also render an MP4 of the first trial of each condition (needs the
+            ``[video]`` extra and an OpenGL context, e.g. ``MUJOCO_GL=egl``); a relative
+            path is taken inside ``out_dir``.
+    """
+    scene = load_scene(PANDA_SCENE) if scene is None else scene
+    trials = scene.experiment.trials if trials is None else int(trials)
+    seed = scene.experiment.seed if seed is None else int(seed)
+    if trials < 1:
+        raise InvalidParameterError(f"trials: must be >= 1, got {trials}")
+    arm = PandaArm(build_model(scene))
+    draws = draw_trials(scene, trials, seed)
+    starts = [start_configuration(arm, scene, draw.start) for draw in draws]
+    results: list[TrialResult] = []
+    for condition in scene.conditions:
+        controller = make_controller(scene, condition)
+        for draw, q_start in zip(draws, starts, strict=True):
+            result = run_trial(scene, arm, controller, condition, draw, q_start)
+            results.append(result)
+            if progress is not None:
+                progress(_progress_line(result, trials))
+    summaries = tuple(
+        summarize(c.name, [r.metrics for r in results if r.condition == c.name])
+        for c in scene.conditions
+    )
+    timing = Timing(
+        steps=sum(r.steps for r in results),
+        simulated_time=sum(r.steps for r in results) * scene.timestep,
+        wall_time=sum(r.wall_time for r in results),
+        controller_time=sum(r.controller_time for r in results),
+    )
+    output = PandaResults(summaries, tuple(results), scene, seed, __version__, timing, {})
+    if out_dir is not None:
+        from .report import write_outputs
+
+        started = time.perf_counter()
+        output.files.update(write_outputs(output, Path(out_dir)))
+        if video is not None:
+            from .video import render_video
+
+            path = Path(video)
+            if not path.is_absolute():
+                path = Path(out_dir) / path
+            output.files["video"] = render_video(output, path, progress=progress)
+        if progress is not None:
+            progress(
+                f"[panda] outputs written to {out_dir} ({time.perf_counter() - started:.1f} s)"
+            )
+    elif video is not None:
+        from .video import render_video
+
+        output.files["video"] = render_video(output, Path(video), progress=progress)
+    return output

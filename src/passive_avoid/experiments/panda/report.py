@@ -1,0 +1,201 @@
+"""The table of tab:evaluation_on_robot_arm beside the paper's numbers, and the JSON record."""
+
+from __future__ import annotations
+
+import json
+import math
+import platform
+import sys
+from pathlib import Path
+from typing import Any, NamedTuple
+
+import numpy as np
+
+from ...robots.panda._deps import require_mujoco
+from .metrics import ConditionSummary
+from .results import PandaResults
+
+
+class PaperValue(NamedTuple):
+    """One column of the paper's table: mean and std over its ten runs."""
+
+    closest_distance_mean: float  # mm
+    closest_distance_std: float
+    max_force_mean: float  # N
+    max_force_std: float
+
+
+#: tab:evaluation_on_robot_arm (10 runs per condition on the real Panda).
+PAPER_TABLE: dict[str, PaperValue] = {
+    "obstacle-aware": PaperValue(105.0, 21.0, 4.12, 0.25),
+    "velocity-preserving": PaperValue(18.0, 21.0, 3.58, 0.24),
+    "undisturbed": PaperValue(167.0, 9.0, 2.86, 0.37),
+}
+
+
+def _header(condition: str) -> str:
+    return condition[:1].upper() + condition[1:]
+
+
+def _pm(mean: float, std: float, digits: int) -> str:
+    if math.isnan(mean):
+        return "n/a"
+    return f"{mean:.{digits}f} ± {std:.{digits}f}"
+
+
+def _paper(value: PaperValue | None, metric: str, digits: int) -> str:
+    if value is None:
+        return "-"
+    return _pm(getattr(value, f"{metric}_mean"), getattr(value, f"{metric}_std"), digits)
+
+
+def table_rows(results: PandaResults) -> list[tuple[str, list[str]]]:
+    """The table as ``(row label, one cell per condition)`` in the paper's column order."""
+    ordered: list[ConditionSummary] = list(results.summaries)
+    paper = [PAPER_TABLE.get(s.condition) for s in ordered]
+    return [
+        (
+            "Closest distance [mm], simulated",
+            [
+                _pm(1000 * s.closest_distance_mean, 1000 * s.closest_distance_std, 0)
+                for s in ordered
+            ],
+        ),
+        (
+            "Closest distance [mm], paper",
+            [_paper(p, "closest_distance", 0) for p in paper],
+        ),
+        (
+            "Maximum force [N], simulated",
+            [_pm(s.max_force_mean, s.max_force_std, 2) for s in ordered],
+        ),
+        ("Maximum force [N], paper", [_paper(p, "max_force", 2) for p in paper]),
+        ("Collisions with the box, simulated", [f"{s.collisions}/{s.trials}" for s in ordered]),
+        (
+            "Time to reach the attractor [s], simulated",
+            [
+                _pm(s.time_to_reach_mean, s.time_to_reach_std, 2)
+                + ("" if s.reached == s.trials else f" ({s.reached}/{s.trials})")
+                for s in ordered
+            ],
+        ),
+    ]
+
+
+def _caption(results: PandaResults) -> str:
+    trials = results.summaries[0].trials
+    t = results.timing
+    return (
+        f"Mean ± std over {trials} trials per condition (seed {results.seed}, passive-avoid "
+        f"{results.version}); paper: 10 runs on the real robot. Simulation "
+        f"{t.real_time_factor:.0f}x real time, torque law {1e6 * t.controller_cost:.0f} us "
+        f"of {1e6 * t.step_cost:.0f} us per 2 ms step."
+    )
+
+
+def markdown_table(results: PandaResults) -> str:
+    """The table in Markdown (for the reproduce report and ``docs/panda.md``)."""
+    names = [s.condition for s in results.summaries]
+    header = "| | " + " | ".join(_header(n) for n in names) + " |"
+    lines = [header, "|---|" + "---:|" * len(names)]
+    lines += [f"| {label} | " + " | ".join(cells) + " |" for label, cells in table_rows(results)]
+    return "\n".join(lines) + "\n\n" + _caption(results) + "\n"
+
+
+def text_table(results: PandaResults) -> str:
+    """The table as aligned plain text (for the terminal)."""
+    rows = table_rows(results)
+    headers = [_header(s.condition) for s in results.summaries]
+    label_width = max(len(label) for label, _ in rows)
+    widths = [max(len(h), *(len(cells[i]) for _, cells in rows)) for i, h in enumerate(headers)]
+    out = [
+        " " * label_width
+        + "  "
+        + "  ".join(h.rjust(w) for h, w in zip(headers, widths, strict=True))
+    ]
+    for label, cells in rows:
+        out.append(
+            label.ljust(label_width)
+            + "  "
+            + "  ".join(c.rjust(w) for c, w in zip(cells, widths, strict=True))
+        )
+    return "\n".join(out) + "\n" + _caption(results) + "\n"
+
+
+def _clean(value: Any) -> Any:
+    if isinstance(value, float):
+        return None if math.isnan(value) else value
+    if isinstance(value, np.ndarray):
+        return [_clean(float(v)) for v in value.tolist()]
+    if isinstance(value, np.floating | np.integer | np.bool_):
+        return _clean(value.item())
+    if isinstance(value, dict):
+        return {k: _clean(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [_clean(v) for v in value]
+    return value
+
+
+def results_record(results: PandaResults) -> dict[str, Any]:
+    """JSON-ready record: version, seed, every parameter, summaries, per-trial metrics."""
+    mujoco = require_mujoco()
+    trials = []
+    for r in results.trials:
+        draw = r.draw
+        trials.append(
+            {
+                "condition": r.condition,
+                "trial": draw.index,
+                "controller": results.scene.condition(r.condition).controller,
+                "pushed": r.pushed,
+                "start": draw.start,
+                "push": {**draw.push._asdict(), "applied_direction": r.push_direction},
+                "metrics": r.metrics._asdict(),
+                "wall_time": r.wall_time,
+                "real_time_factor": r.real_time_factor,
+            }
+        )
+    t = results.timing
+    record = {
+        "experiment": "Franka Panda in MuJoCo (tab:evaluation_on_robot_arm)",
+        "passive_avoid_version": results.version,
+        "seed": results.seed,
+        "trial_rng": "trial i draws from numpy.random.default_rng([seed, i])",
+        "trials_per_condition": results.summaries[0].trials,
+        "python": platform.python_version(),
+        "mujoco": mujoco.__version__,
+        "platform": sys.platform,
+        "scene": results.scene.to_dict(),
+        "summaries": [s._asdict() for s in results.summaries],
+        "paper": {name: value._asdict() for name, value in PAPER_TABLE.items()},
+        "timing": {
+            **t._asdict(),
+            "real_time_factor": t.real_time_factor,
+            "step_cost_s": t.step_cost,
+            "controller_cost_s": t.controller_cost,
+        },
+        "trials": trials,
+    }
+    return _clean(record)
+
+
+def write_outputs(results: PandaResults, out_dir: Path) -> dict[str, Path]:
+    """Write the tables, the JSON record and the two figures into ``out_dir``."""
+    from .figures import plot_distance_force, plot_trajectories
+
+    out_dir.mkdir(parents=True, exist_ok=True)
+    files = {
+        "table_md": out_dir / "panda_table.md",
+        "table_txt": out_dir / "panda_table.txt",
+        "json": out_dir / "panda_results.json",
+        "trajectories": out_dir / "panda_trajectories.png",
+        "distance_force": out_dir / "panda_distance_force.png",
+    }
+    files["table_md"].write_text(markdown_table(results), encoding="utf-8")
+    files["table_txt"].write_text(text_table(results), encoding="utf-8")
+    files["json"].write_text(
+        json.dumps(results_record(results), indent=1) + "\n", encoding="utf-8"
+    )
+    plot_trajectories(results, files["trajectories"])
+    plot_distance_force(results, files["distance_force"])
+    return files

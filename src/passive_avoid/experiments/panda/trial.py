@@ -1,0 +1,168 @@
+"""One closed-loop trial of the robot experiment at 500 Hz.
+
+Per 2 ms step: ``mj_step1`` (state, contacts, bias at time t), the torque law of
+:class:`~passive_avoid.robots.panda.TaskSpaceController`, the push (if active),
+``mj_step2``. Everything the metrics and the figures need is logged; nothing is stored on
+the objects between trials.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from typing import Any, NamedTuple
+
+import numpy as np
+
+from ...robots.panda.arm import PandaArm
+from ...robots.panda.ik import solve_ik
+from ...robots.panda.model import add_obstacle, panda_spec
+from ...robots.panda.posture import posture_toward
+from ...robots.panda.task_control import TaskSpaceController
+from ..scenes import PandaScene
+from ..scenes.panda import Condition
+from .metrics import TrialLog, TrialMetrics, trial_metrics
+from .push import TrialDraw
+
+#: Name of the MuJoCo body and geom of the scene's obstacle ``i``.
+OBSTACLE_NAME = "obstacle_{}"
+
+
+class TrialResult(NamedTuple):
+    """One trial of one condition.
+
+    Attributes:
+        condition: Condition name.
+        draw: The trial's random draw (start, push); the push is unused if not pushed.
+        pushed: Whether the push was applied.
+        push_direction: Unit direction of the applied push (zeros if not pushed).
+        metrics: The table's metrics.
+        log: Time series.
+        wall_time: Wall-clock time of the control loop [s].
+        controller_time: Part of it spent in the torque law (DS + damping + J^T map) [s].
+        steps: Number of 2 ms steps.
+    """
+
+    condition: str
+    draw: TrialDraw
+    pushed: bool
+    push_direction: np.ndarray
+    metrics: TrialMetrics
+    log: TrialLog
+    wall_time: float
+    controller_time: float
+    steps: int
+
+    @property
+    def real_time_factor(self) -> float:
+        """Simulated time / wall-clock time."""
+        return self.log.time[-1] / self.wall_time if self.wall_time > 0 else math.inf
+
+
+def build_model(scene: PandaScene) -> Any:
+    """The scene's MuJoCo model: the Panda of ``[robot]`` and every obstacle (on a support)."""
+    spec = panda_spec(**scene.robot)
+    for index, obstacle in enumerate(scene.build_obstacles()):
+        add_obstacle(spec, obstacle, OBSTACLE_NAME.format(index), support=True)
+    return spec.compile()
+
+
+def make_controller(scene: PandaScene, condition: Condition) -> TaskSpaceController:
+    """The torque law with the condition's damping controller and the scene's gains."""
+    obstacles = scene.build_obstacles()
+    damping = scene.controller(condition.controller).build(obstacles)
+    damping.strict = False  # the scan of the first call suffices in this closed loop
+    field = scene.dynamics.build(obstacles)
+    return TaskSpaceController(damping, field, obstacles, **scene.task_control)
+
+
+def start_configuration(arm: PandaArm, scene: PandaScene, position: np.ndarray) -> np.ndarray:
+    """Joint configuration with the TCP at ``position``, pointing down (IK)."""
+    rest = scene.task_control.get("rest_posture")
+    seed = posture_toward(position) if rest is None else posture_toward(position, rest)
+    return solve_ik(arm, position, scene.task_control["orientation"], seed).q
+
+
+def run_trial(
+    scene: PandaScene,
+    arm: PandaArm,
+    controller: TaskSpaceController,
+    condition: Condition,
+    draw: TrialDraw,
+    q_start: np.ndarray,
+) -> TrialResult:
+    """Simulate one trial from rest at ``q_start`` for the scene's duration."""
+    dt = scene.timestep
+    steps = round(scene.experiment.duration / dt)
+    push = draw.push
+    pushed = condition.pushed and push.magnitude > 0
+    cores = scene.build_obstacles(without_margin=True)
+    target = cores[0].center  # the push aims at the first obstacle's centre
+    geoms = [arm.geom_id(OBSTACLE_NAME.format(i)) for i in range(len(cores))]
+    times = np.empty(steps)
+    position = np.empty((steps, 3))
+    velocity = np.empty((steps, 3))
+    desired = np.empty((steps, 3))
+    force = np.empty((steps, 3))
+    push_force = np.zeros((steps, 3))
+    qpos = np.empty((steps, 7))
+    saturated = np.zeros(steps, dtype=bool)
+    contact = np.zeros(steps, dtype=bool)
+    limits = arm.torque_limits
+    direction = np.zeros(3)
+    deepest = 0.0
+    zero = np.zeros(3)
+    controller_time = 0.0
+    arm.reset(q_start)
+    started = time.perf_counter()
+    for k in range(steps):
+        arm.forward()
+        t = arm.data.time
+        tic = time.perf_counter()
+        command = controller.command(arm)
+        controller_time += time.perf_counter() - tic
+        arm.apply_torque(command.torque)
+        saturated[k] = bool(np.any(np.abs(command.torque) >= limits))
+        if pushed and push.start <= t < push.end:
+            if not direction.any():
+                direction = push.direction(command.position, target)
+            push_force[k] = push.magnitude * direction
+            arm.apply_push(push_force[k])
+        elif pushed:
+            arm.apply_push(zero)
+        if arm.data.ncon:
+            touching = [d for geom in geoms for _, d in arm.contacts_with(geom)]
+            if touching:
+                contact[k] = True
+                deepest = min(deepest, *touching)
+        arm.integrate()
+        times[k] = t
+        position[k] = command.position
+        velocity[k] = command.velocity
+        desired[k] = command.desired_velocity
+        force[k] = command.force
+        qpos[k] = arm.data.qpos[arm.qpos_index]
+    wall = time.perf_counter() - started
+    log = TrialLog(
+        time=times,
+        position=position,
+        velocity=velocity,
+        desired_velocity=desired,
+        force=force,
+        push_force=push_force,
+        box_distance=cores.min_distance(position),
+        qpos=qpos,
+        torque_saturated=saturated,
+        cube_contact=contact,
+    )
+    metrics = trial_metrics(
+        log,
+        np.asarray(scene.dynamics.attractor),
+        force_window_start=scene.metrics.force_window_start,
+        reach_tolerance=scene.metrics.reach_tolerance,
+        max_penetration=max(0.0, -deepest),
+        timestep=dt,
+    )
+    return TrialResult(
+        condition.name, draw, pushed, direction, metrics, log, wall, controller_time, steps
+    )

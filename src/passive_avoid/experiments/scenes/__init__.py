@@ -1,0 +1,106 @@
+"""The experiments as data: scene files (TOML) and their reader.
+
+Built-in scenes live next to this module (``*.toml``): the paper's five point-mass
+simulations and its Franka Panda experiment. :func:`load_scene` takes a built-in name or
+a path to a user's own file; ``[experiment] kind`` selects the reader (``panda`` or one of
+the point-mass kinds).
+"""
+
+from __future__ import annotations
+
+import os
+import tomllib
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+from ...exceptions import SceneError
+from .panda import PandaScene, read_panda_scene
+from .reader import Part
+from .scene import DisturbanceSpec, ExperimentSpec, PlantSpec, Scene, StartSpec, read_scene
+
+#: The paper's point-mass simulation scenes, in the order of the paper.
+BUILTIN_SCENES = (
+    "qualitative",
+    "velocity_noise",
+    "position_noise",
+    "discrete_time_1",
+    "discrete_time_2",
+)
+#: The paper's robot experiment.
+PANDA_SCENE = "panda"
+
+
+def builtin_scene_path(name: str) -> Path:
+    """Path of a built-in scene file."""
+    names = (*BUILTIN_SCENES, PANDA_SCENE)
+    if name not in names:
+        raise SceneError(f"scene: unknown built-in scene {name!r}; choose from {', '.join(names)}")
+    return Path(str(resources.files(__name__).joinpath(f"{name}.toml")))
+
+
+def scene_from_dict(data: dict[str, Any], source: str = "<memory>") -> Scene | PandaScene:
+    """Validate a scene given as the dict :mod:`tomllib` returns."""
+    if not isinstance(data, dict):
+        raise SceneError(f"{source}: expected a table of scene keys, got {type(data).__name__}")
+    data = _present(data)
+    experiment = data.get("experiment")
+    if isinstance(experiment, dict) and experiment.get("kind") == "panda":
+        return read_panda_scene(data, source)
+    return read_scene(data, source)
+
+
+def _present(value: Any) -> Any:
+    """``value`` without ``None`` entries (TOML has no null: ``None`` means absent)."""
+    if isinstance(value, dict):
+        return {k: _present(v) for k, v in value.items() if v is not None}
+    if isinstance(value, list):
+        return [_present(v) for v in value]
+    return value
+
+
+def scene_from_toml(text: str, source: str = "<memory>") -> Scene | PandaScene:
+    """Validate a scene given as TOML text."""
+    if not isinstance(text, str):
+        raise SceneError(f"{source}: expected the TOML text as a str, got {type(text).__name__}")
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as error:
+        raise SceneError(f"{source}: not valid TOML: {error}") from error
+    return scene_from_dict(data, source)
+
+
+def load_scene(name_or_path: str | os.PathLike[str]) -> Scene | PandaScene:
+    """Load a built-in scene by name, or a scene file by path."""
+    if not isinstance(name_or_path, str | os.PathLike):
+        raise SceneError(
+            f"scene: expected a built-in scene name or a file path, got "
+            f"{type(name_or_path).__name__}"
+        )
+    text = str(name_or_path)
+    path = builtin_scene_path(text) if text in (*BUILTIN_SCENES, PANDA_SCENE) else Path(text)
+    try:
+        content = path.read_text(encoding="utf-8")
+    except OSError as error:
+        raise SceneError(f"{path}: cannot read the scene file ({error.strerror})") from error
+    except UnicodeDecodeError as error:
+        raise SceneError(f"{path}: not a UTF-8 text file ({error.reason})") from error
+    return scene_from_toml(content, str(path))
+
+
+__all__ = [
+    "BUILTIN_SCENES",
+    "PANDA_SCENE",
+    "DisturbanceSpec",
+    "ExperimentSpec",
+    "PandaScene",
+    "Part",
+    "PlantSpec",
+    "Scene",
+    "SceneError",
+    "StartSpec",
+    "builtin_scene_path",
+    "load_scene",
+    "scene_from_dict",
+    "scene_from_toml",
+]

@@ -1,0 +1,175 @@
+"""The paper's robot experiment (``passive_avoid.experiments.panda``) in MuJoCo."""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+pytest.importorskip("mujoco")
+
+from passive_avoid.experiments.cli import main
+from passive_avoid.experiments.panda.experiment import run_experiment
+from passive_avoid.experiments.panda.push import Push, TrialDraw, draw_trials
+from passive_avoid.experiments.panda.report import markdown_table
+from passive_avoid.experiments.panda.trial import (
+    build_model,
+    make_controller,
+    run_trial,
+    start_configuration,
+)
+from passive_avoid.experiments.scenes import PANDA_SCENE, builtin_scene_path, load_scene
+from passive_avoid.robots import panda
+from passive_avoid.robots.panda._deps import require_mujoco
+
+
+@pytest.fixture(scope="module")
+def scene():
+    return load_scene(PANDA_SCENE)
+
+
+@pytest.fixture(scope="module")
+def arm(scene):
+    return panda.PandaArm(build_model(scene))
+
+
+@pytest.fixture(scope="module")
+def q_start(arm, scene):
+    return start_configuration(arm, scene, np.asarray(scene.start.position))
+
+
+@pytest.fixture(scope="module")
+def pushed_trials(arm, scene, q_start):
+    """One seeded pushed trial per controller (same draw for both)."""
+    draw = draw_trials(scene, 1, seed=0)[0]
+    q0 = start_configuration(arm, scene, draw.start)
+    return {
+        name: run_trial(
+            scene,
+            arm,
+            make_controller(scene, scene.condition(name)),
+            scene.condition(name),
+            draw,
+            q0,
+        )
+        for name in ("obstacle-aware", "velocity-preserving")
+    }
+
+
+def _short_scene_file(tmp_path: Path, duration: float = 2.5) -> Path:
+    text = builtin_scene_path(PANDA_SCENE).read_text(encoding="utf-8")
+    text = text.replace("duration = 6.0", f"duration = {duration}")
+    path = tmp_path / "short.toml"
+    path.write_text(text, encoding="utf-8")
+    return path
+
+
+# -- controller in the loop --------------------------------------------------------------
+def test_undisturbed_reaches_the_attractor_and_never_enters_the_margin(arm, scene, q_start):
+    draw = TrialDraw(0, np.asarray(scene.start.position), Push(1.45, 0.15, 0.0, 0, 0))
+    undisturbed = scene.condition("undisturbed")
+    result = run_trial(scene, arm, make_controller(scene, undisturbed), undisturbed, draw, q_start)
+    m = result.metrics
+    assert m.final_error < 0.01
+    assert m.time_to_reach < scene.experiment.duration - 0.5
+    margin = scene.build_obstacles()[0].margin
+    assert np.all(result.log.box_distance > margin + 0.02)
+    assert 0.14 < m.closest_distance < 0.20  # the paper: 167 +- 9 mm
+    assert not m.collided and m.saturated_fraction == 0.0
+    assert not result.pushed and not np.any(result.log.push_force)
+
+
+def test_push_obstacle_aware_keeps_more_distance_than_velocity_preserving(pushed_trials):
+    ours = pushed_trials["obstacle-aware"].metrics
+    baseline = pushed_trials["velocity-preserving"].metrics
+    assert ours.closest_distance > baseline.closest_distance + 0.05
+    assert baseline.closest_distance < 0.06  # the push is calibrated: within a few cm
+    assert ours.closest_distance > 0.1 and not ours.collided
+    assert ours.max_force > baseline.max_force  # the paper: 4.12 N vs 3.58 N
+    for result in pushed_trials.values():
+        assert result.pushed
+        impulse = np.linalg.norm(result.log.push_force, axis=1).sum() * 0.002
+        assert impulse == pytest.approx(result.draw.push.magnitude * 0.15, rel=0.02)
+        assert result.metrics.final_error < 0.01
+
+
+def test_push_direction_points_at_the_cube_within_the_jitter(pushed_trials, scene):
+    result = pushed_trials["obstacle-aware"]
+    k = int(np.flatnonzero(np.any(result.log.push_force != 0, axis=1))[0])
+    toward = scene.build_obstacles()[0].center - result.log.position[k]
+    toward /= np.linalg.norm(toward)
+    angle = np.degrees(np.arccos(np.clip(toward @ result.push_direction, -1, 1)))
+    assert angle <= scene.push.direction_jitter + 1e-6
+    assert np.isclose(np.linalg.norm(result.push_direction), 1.0)
+
+
+def test_draws_are_seeded_and_within_the_randomisation(scene):
+    a = draw_trials(scene, 12, seed=5)
+    b = draw_trials(scene, 3, seed=5)
+    for x, y in zip(a, b, strict=False):
+        np.testing.assert_array_equal(x.start, y.start)
+        assert x.push == y.push
+    magnitudes = np.array([d.push.magnitude for d in a])
+    times = np.array([d.push.time for d in a])
+    assert np.all(np.abs(magnitudes / scene.push.magnitude - 1) <= scene.push.magnitude_jitter)
+    assert np.all(np.abs(times - scene.push.time) <= scene.push.time_jitter)
+    assert len(set(magnitudes.tolist())) == 12
+    assert draw_trials(scene, 1, seed=6)[0].push != a[0].push
+
+
+# -- experiment, report, CLI ---------------------------------------------------------------
+def test_run_experiment_writes_table_record_and_figures(tmp_path):
+    scene = load_scene(_short_scene_file(tmp_path))
+    lines = []
+    results = run_experiment(2, 3, tmp_path / "out", lines.append, scene=scene)
+    assert len(lines) >= 6 and "trial  2/2" in lines[5]
+    assert [s.condition for s in results.summaries] == [
+        "obstacle-aware",
+        "velocity-preserving",
+        "undisturbed",
+    ]
+    assert all(s.trials == 2 for s in results.summaries)
+    assert results.timing.real_time_factor > 1.0
+    for kind in ("table_md", "table_txt", "json", "trajectories", "distance_force"):
+        assert results.files[kind].stat().st_size > 0
+    record = json.loads(results.files["json"].read_text(encoding="utf-8"))
+    assert record["seed"] == 3 and record["trials_per_condition"] == 2
+    assert record["passive_avoid_version"] == results.version
+    assert record["scene"]["push"]["magnitude"] == 32.0
+    assert len(record["trials"]) == 6 and "applied_direction" in record["trials"][0]["push"]
+    table = markdown_table(results)
+    for paper_value in (
+        "105 ± 21",
+        "18 ± 21",
+        "167 ± 9",
+        "4.12 ± 0.25",
+        "3.58 ± 0.24",
+        "2.86 ± 0.37",
+    ):
+        assert paper_value in table
+    lines = table.splitlines()
+    assert sum(line.startswith("|---") for line in lines) == 1 and "Collisions" in table
+    assert lines[0].count("|") == 5  # label column + the paper's three columns
+
+
+def test_cli_runs_and_returns_zero(tmp_path, capsys):
+    out = tmp_path / "cli"
+    scene = str(_short_scene_file(tmp_path, 2.0))
+    assert main(["panda", "--trials", "1", "--out", str(out), "--quiet", "--scene", scene]) == 0
+    printed = capsys.readouterr().out
+    assert "Closest distance [mm], paper" in printed and "105 ± 21" in printed
+    assert (out / "panda_results.json").is_file()
+    assert main(["panda", "--video", "movie.gif", "--out", str(tmp_path)]) == 2
+    assert "--video: expected a .mp4 path" in capsys.readouterr().err
+
+
+def test_missing_simulator_gives_the_install_command(monkeypatch, capsys):
+    monkeypatch.setitem(sys.modules, "mujoco", None)
+    assert not panda.simulation_available()
+    with pytest.raises(panda.MissingSimulatorError, match=r'pip install "passive-avoid\[sim\]"'):
+        require_mujoco()
+    assert main(["panda", "--out", "unused"]) == 2
+    assert "passive-avoid[sim]" in capsys.readouterr().err
