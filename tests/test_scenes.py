@@ -161,3 +161,29 @@ def test_malformed_panda_scenes_name_the_key(tmp_path, change, message):
     with pytest.raises(SceneError, match=message) as error:
         load_scene(path)
     assert str(path) in str(error.value)
+
+
+def test_with_values_sets_key_paths_and_validates_them():
+    from passive_avoid.experiments.scenes import with_values
+
+    scene = load_scene("velocity_noise")
+    changed = with_values(
+        scene,
+        {
+            "obstacles[*].distance": "ray",
+            "controllers.obstacle_aware.gamma_critical": 2.0,
+            "plant.integrator": "trapezoid",
+        },
+    )
+    assert [o.distance_mode for o in changed.build_obstacles()] == ["ray", "ray"]
+    aware = changed.controller("obstacle_aware").build(changed.build_obstacles())
+    assert aware.gamma_critical == 2.0 and changed.plant.integrator == "trapezoid"
+    assert scene.plant.integrator == "euler"  # the original is unchanged
+    for bad, message in [
+        ({"plant.nope": 1}, r"'plant.nope' is not a parameter"),
+        ({"plantx.dt": 1}, r"'plantx.dt': the scene has no 'plantx'"),
+        ({"obstacles[5].margin": 0.1}, r"the scene has no '5'"),
+        ({"plant.dt": -1.0}, r"'plant.dt' must be > 0"),
+    ]:
+        with pytest.raises(SceneError, match=message):
+            with_values(scene, bad)

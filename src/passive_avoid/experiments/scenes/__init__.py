@@ -9,6 +9,7 @@ the point-mass kinds).
 from __future__ import annotations
 
 import os
+import re
 import tomllib
 from importlib import resources
 from pathlib import Path
@@ -70,6 +71,46 @@ def scene_from_toml(text: str, source: str = "<memory>") -> Scene | PandaScene:
     return scene_from_dict(data, source)
 
 
+_STEP = re.compile(r"([^.\[\]]+)|\[(\d+|\*)\]")
+
+
+def with_values(scene: Scene | PandaScene, changes: dict[str, Any]) -> Scene | PandaScene:
+    """A copy of ``scene`` with values set at dotted key paths, validated like a file.
+
+    Paths name tables and keys as in the file: ``plant.dt``, ``push.magnitude``,
+    ``controllers.obstacle_aware.gamma_critical``, ``obstacles[1].margin``; ``[*]`` sets
+    the key in every table of an array (``obstacles[*].distance``). The tables on the path
+    must exist; the last key may be new (the reader then checks that the constructor takes
+    it). Raises :class:`SceneError` naming the path.
+    """
+    data = scene.to_dict()
+    for path, value in changes.items():
+        steps = [m.group(1) or m.group(2) for m in _STEP.finditer(str(path))]
+        if not steps:
+            raise SceneError(f"{scene.source}: '{path}' is not a key path (e.g. plant.dt)")
+        targets = [data]
+        for step in steps[:-1]:
+            targets = [
+                t for target in targets for t in _children(target, step, path, scene.source)
+            ]
+        for target in targets:
+            if not isinstance(target, dict):
+                raise SceneError(f"{scene.source}: '{path}' does not name a key of a table")
+            target[steps[-1]] = value
+    given = ", ".join(f"{key}={value!r}" for key, value in changes.items())
+    return scene_from_dict(data, f"{scene.source} with {given}")
+
+
+def _children(node: Any, step: str, path: str, source: str) -> list[Any]:
+    if isinstance(node, list) and step == "*":
+        return list(node)
+    if isinstance(node, list) and step.isdigit() and int(step) < len(node):
+        return [node[int(step)]]
+    if isinstance(node, dict) and step in node:
+        return [node[step]]
+    raise SceneError(f"{source}: '{path}': the scene has no '{step}' there")
+
+
 def load_scene(name_or_path: str | os.PathLike[str]) -> Scene | PandaScene:
     """Load a built-in scene by name, or a scene file by path."""
     if not isinstance(name_or_path, str | os.PathLike):
@@ -103,4 +144,5 @@ __all__ = [
     "load_scene",
     "scene_from_dict",
     "scene_from_toml",
+    "with_values",
 ]
