@@ -8,7 +8,7 @@ from passive_avoid.exceptions import InvalidParameterError, ShapeError
 
 
 def qualitative_scene():
-    """SPEC 8 "qualitative (three disturbances)"."""
+    """The authors' qualitative scene: three boxes, three starts, one impulse each."""
     obstacles = pa.ObstacleSet(
         [
             pa.Cuboid([0, 0], [0.6, 0.6], margin=0.15),
@@ -205,3 +205,113 @@ def test_dimension_specialised_closed_loop_equals_the_general_loop(dim, agents):
     np.testing.assert_allclose(fused.position, general.position, atol=1e-12)
     np.testing.assert_allclose(fused.force, general.force, atol=1e-9)
     np.testing.assert_allclose(fused.gamma, general.gamma, atol=1e-12)
+
+
+class DragPlant:
+    """A user's own plant: a point mass with linear drag, semi-implicit update (NumPy)."""
+
+    dimension = None
+
+    def __init__(self, mass: float, drag: float, dt: float):
+        self.mass, self.drag, self.dt = mass, drag, dt
+
+    def step(self, x, xdot, force):
+        xdot = xdot + self.dt * (force - self.drag * xdot) / self.mass
+        return x + self.dt * xdot, xdot
+
+
+def _hand_written_loop(ds, ctrl, plant, x, v, steps, sigma, seed):
+    rng = np.random.default_rng(seed)
+    forces = []
+    for _ in range(steps):
+        f = ds(x)
+        force = ctrl.force(x, v, f)
+        forces.append(force)
+        v = v + sigma * rng.standard_normal(x.shape)
+        x, v = plant.step(x, v, force)
+    return x, v, np.array(forces)
+
+
+def test_a_users_plant_and_field_run_the_same_loop_as_written_by_hand():
+    obstacles, ds, starts, _ = qualitative_scene()
+    ctrl = pa.ObstacleAwareController(obstacles, 200, 100, 20)
+    plant = DragPlant(mass=2.0, drag=0.5, dt=0.01)
+    assert isinstance(plant, pa.plants.Plant) and getattr(plant, "compiled", None) is None
+    result = pa.simulate(ctrl, ds, plant, starts, steps=60, velocity_noise=0.05, seed=3)
+    x, v, forces = _hand_written_loop(ds, ctrl, plant, starts, np.zeros_like(starts), 60, 0.05, 3)
+    np.testing.assert_array_equal(result.final_position, x)
+    np.testing.assert_array_equal(result.final_velocity, v)
+    np.testing.assert_array_equal(result.force, forces)
+
+    def swirl(points):  # any callable is a velocity field
+        return np.stack([-points[..., 1], points[..., 0]], axis=-1)
+
+    point_mass = pa.PointMass(1.0, 0.01)
+    result = pa.simulate(ctrl, swirl, point_mass, starts, steps=40, velocity_noise=0.1, seed=1)
+    x, v, _ = _hand_written_loop(
+        swirl, ctrl, point_mass, starts, np.zeros_like(starts), 40, 0.1, 1
+    )
+    np.testing.assert_array_equal(result.final_position, x)
+
+
+def test_fused_and_general_loops_agree():
+    obstacles, ds, starts, kicks = qualitative_scene()
+    ctrl = pa.ObstacleAwareController(obstacles, 200, 100, 20)
+    plant = pa.PointMass(1.0, 0.01)
+
+    class Uncompiled:  # the same point mass, seen through its public step only
+        dimension, dt = None, plant.dt
+        step = staticmethod(plant.step)
+
+    options = dict(steps=150, impulses=[kicks], velocity_noise=0.2, seed=4)
+    fused = pa.simulate(ctrl, ds, plant, starts, **options)
+    general = pa.simulate(ctrl, ds, Uncompiled(), starts, **options)
+    np.testing.assert_allclose(general.position, fused.position, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(general.distance, fused.distance, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(general.force_norm, fused.force_norm, rtol=0, atol=1e-9)
+
+
+def test_components_declare_their_compiled_form_and_parameters_are_read_only():
+    obstacles, ds, _, _ = qualitative_scene()
+    ctrl = pa.ObstacleAwareController(obstacles, 200, 100, 20, 3.0)
+    form = ctrl.compiled
+    assert form.obstacles.parameters is obstacles.compiled.parameters
+    np.testing.assert_array_equal(form.parameters[:4], [200, 100, 20, 3.0])
+    assert pa.VelocityPreservingController(100, 20).compiled.obstacles is None
+    field = ds.compiled
+    assert field.kind == pa.avoidance.LINEAR and field.obstacles.kinds.tolist() == [1, 1, 1]
+    np.testing.assert_array_equal(field.parameters, [2.5, 0.5, 4.0, 2.0])
+    assert pa.ModulationAvoider(lambda x: -x, obstacles).compiled is None
+    plant = pa.PointMass(2.0, 0.01, "trapezoid")
+    np.testing.assert_array_equal(plant.compiled.inverse_matrix(3), np.eye(3) / 2.0)
+    with_gravity = pa.VelocityPreservingController(1, 1, gravity_compensation=lambda x: 0 * x)
+    assert with_gravity.compiled is None
+    for target, name in [
+        (ctrl, "s_obstacle"),
+        (ctrl, "gamma_critical"),
+        (ctrl, "obstacles"),
+        (ds, "obstacles"),
+        (ds.base, "gain"),
+        (ds.base, "attractor"),
+        (plant, "dt"),
+        (plant, "mass"),
+    ]:
+        with pytest.raises(AttributeError):
+            setattr(target, name, 1.0)
+    assert ctrl.s_obstacle == 200.0 and ds.base.gain == 4.0
+
+
+def test_a_plant_must_satisfy_the_protocol():
+    _, ds, starts, _ = qualitative_scene()
+    ctrl = pa.VelocityPreservingController(100, 20)
+    with pytest.raises(InvalidParameterError, match=r"plant: expected a Plant \(attributes dt"):
+        pa.simulate(ctrl, ds, object(), starts, steps=2)
+
+    class Broken(DragPlant):
+        def step(self, x, xdot, force):
+            return x[:1], xdot
+
+    with pytest.raises(ShapeError, match=r"plant.step\(...\) position: expected shape \(3, 2\)"):
+        pa.simulate(ctrl, ds, Broken(1.0, 0.0, 0.01), starts, steps=2)
+    with pytest.raises(InvalidParameterError, match="controller: expected an object with force"):
+        pa.simulate(object(), ds, pa.PointMass(), starts, steps=2)

@@ -1,9 +1,13 @@
-"""Closed-loop simulation of many point-mass agents at once (paper sec. V).
+"""Closed-loop simulation of many agents at once (paper sec. V).
 
 Per step ``t`` (the authors' loop): ``f = ds(x)``, ``F = ctrl.force(x, xdot_measured, f)``,
 then the disturbances (impulse forces, velocity noise and position noise, all persistent:
-they change the true state), then the plant update. Every agent of the batch is simulated
-in the same array operations; noise levels may differ per agent.
+they change the true state), then ``plant.step``. Every agent of the batch is simulated in
+the same array operations; noise levels may differ per agent.
+
+When the velocity field, the controller and the plant all offer a compiled form
+(``.compiled``) and share one obstacle set, each step is a single compiled kernel;
+otherwise the same loop runs through their public calls. Both give the same numbers.
 """
 
 from __future__ import annotations
@@ -19,19 +23,17 @@ from ._validation import (
     as_flag,
     as_float_array,
     as_points,
+    as_scalar,
     behaved,
     check_finite,
     describe,
     infer_dimension,
 )
 from .analysis.discrete import check_discrete_stability
-from .avoidance import ModulationAvoider, as_velocity_field
-from .avoidance._base_kernel import GIVEN
-from .avoidance.base import CompiledField
-from .control import DampingController, ObstacleAwareController
+from .avoidance import VelocityField, as_velocity_field
 from .exceptions import InvalidParameterError, ShapeError
-from .obstacles import ObstacleSet
-from .plants import PointMass
+from .obstacles import CompiledObstacles, ObstacleSet
+from .plants import Plant
 
 
 class Impulse(NamedTuple):
@@ -117,146 +119,161 @@ def _impulse_table(impulses: Sequence[Impulse], steps: int, batch: int, dim: int
     return table
 
 
-def _check_dimensions(dim: int, controller, plant: PointMass, obstacles) -> None:
-    """Every part of a simulation must live in the dimension of the states."""
-    parts = [("obstacles", obstacles)]
-    if isinstance(controller, ObstacleAwareController):
-        parts.append(("controller.obstacles", controller.obstacles))
-    for name, part in parts:
-        if part is not None and part.dimension != dim:
-            raise ShapeError(
-                f"{name}: dimension {part.dimension} does not match the states' dimension {dim}"
-            )
-    if isinstance(plant.mass, np.ndarray) and plant.mass.shape != (dim, dim):
-        raise ShapeError(
-            f"plant: mass matrix of shape {plant.mass.shape} does not match the states' "
-            f"dimension {dim}"
-        )
+class _Run(NamedTuple):
+    """What a loop of :func:`simulate` reads and writes (one record row per step)."""
+
+    field: VelocityField
+    controller: Any
+    plant: Any
+    obstacles: ObstacleSet | None
+    steps: int
+    sigma_v: np.ndarray | None
+    sigma_x: np.ndarray | None
+    sigma_m: np.ndarray | None
+    kicks: dict[int, np.ndarray]
+    rng: np.random.Generator
+    keep: Any
+    records: dict[str, Any]
+    moving: list[ObstacleSet]
+    progress: Callable[[int, int], None] | None
 
 
-def _shared_obstacles(field, controller, recorded) -> ObstacleSet | bool | None:
-    """The one obstacle set used by the avoidance, the controller and the recording, or
-    ``None`` if none uses any, or ``False`` if they use different sets."""
-    sets = []
-    if isinstance(field, ModulationAvoider):
-        sets.append(field.obstacles)
-    if isinstance(controller, ObstacleAwareController):
-        sets.append(controller.obstacles)
-    if recorded is not None:
-        sets.append(recorded)
-    if not sets:
+def _obstacle_sets(*parts: Any) -> list[ObstacleSet]:
+    """The distinct obstacle sets of the parts (a part's public ``obstacles``, or itself)."""
+    found: list[ObstacleSet] = []
+    for part in parts:
+        candidate = part if isinstance(part, ObstacleSet) else getattr(part, "obstacles", None)
+        if isinstance(candidate, ObstacleSet) and all(candidate is not s for s in found):
+            found.append(candidate)
+    return found
+
+
+def _fused_forms(run: _Run):
+    """The compiled forms of field, controller and plant if the loop can be fused: each
+    has one, and every obstacle set involved is the same one."""
+    field = run.field.compiled
+    control = getattr(run.controller, "compiled", None)
+    plant = getattr(run.plant, "compiled", None)
+    if field is None or control is None or plant is None:
         return None
-    return sets[0] if all(s is sets[0] for s in sets) else False
+    forms = [o for o in (field.obstacles, control.obstacles) if o is not None]
+    if run.obstacles is not None:
+        forms.append(run.obstacles.compiled)
+    if any(f.parameters is not forms[0].parameters for f in forms[1:]):
+        return None
+    return field, control, plant, forms[0] if forms else None
 
 
-def _run_fused(controller, field, plant, obstacle_set, x, v, steps, sigma_v, sigma_x, sigma_m,
-               kicks, rng, keep, storing, positions, velocities, desired, forces, force_norm,
-               gamma, distance, moving_sets, progress):  # fmt: skip
-    """The loop of :func:`simulate` on :func:`closed_loop_step` (one kernel per step)."""
+def _store(run: _Run, t: int, x: np.ndarray, v: np.ndarray) -> None:
+    if run.keep is not None:
+        run.records["position"][t], run.records["velocity"][t] = x[run.keep], v[run.keep]
+
+
+def _after_step(run: _Run, t: int) -> None:
+    for moving_set in run.moving:
+        moving_set.step(run.plant.dt)
+    if run.progress is not None:
+        run.progress(t + 1, run.steps)
+
+
+def _fused_loop(run: _Run, forms, x: np.ndarray, v: np.ndarray):
+    """The loop on :func:`closed_loop_step` (one compiled kernel per step)."""
+    field, control, plant, shared = forms
     batch, dim = x.shape
-    if obstacle_set is None:
-        kinds, params = np.zeros(0, dtype=np.int64), np.zeros((0, 1))
-        moving = False
-    else:
-        kinds, params = obstacle_set.kernel_arrays
-        moving = obstacle_set.is_moving
-    modulate = isinstance(field, ModulationAvoider)
-    aware = isinstance(controller, ObstacleAwareController)
-    base = field.base if modulate else field
-    compiled = isinstance(base, CompiledField)
-    base_kind = base.kernel_kind if compiled else GIVEN
-    base_params = base.kernel_params if compiled else np.zeros(1)
-    tail = field.tail_effect if modulate else False
+    if shared is None:
+        shared = CompiledObstacles(np.zeros(0, dtype=np.int64), np.zeros((0, 1)), False, dim)
     empty = np.zeros((0, dim))
     no_levels = np.zeros(0)
-    inverse = plant._inverse(dim)
+    inverse = plant.inverse_matrix(dim)
     f_t, force_t, total = (np.empty((batch, dim)) for _ in range(3))
     x_next, v_next = np.empty_like(x), np.empty_like(v)
     # noise is drawn into buffers allocated once (same numbers as fresh arrays; a new
     # 10 000 x 2 array per step costs page faults)
-    noise_m = empty if sigma_m is None else np.empty_like(x)
-    noise_v = empty if sigma_v is None else np.empty_like(x)
-    noise_x = empty if sigma_x is None else np.empty_like(x)
-    seen = v if sigma_m is None else np.empty_like(x)
-    for t in range(steps):
-        if storing:
-            positions[t], velocities[t] = x[keep], v[keep]
-        given = empty if compiled else behaved(np.asarray(base.evaluate(x), dtype=np.float64))
-        if sigma_m is None:
+    noise_m = empty if run.sigma_m is None else np.empty_like(x)
+    noise_v = empty if run.sigma_v is None else np.empty_like(x)
+    noise_x = empty if run.sigma_x is None else np.empty_like(x)
+    seen = v if run.sigma_m is None else np.empty_like(x)
+    records = run.records
+    for t in range(run.steps):
+        _store(run, t, x, v)
+        if run.sigma_m is None:
             seen = v
         else:
-            rng.standard_normal(out=noise_m)
-            np.multiply(sigma_m, noise_m, out=seen)
+            run.rng.standard_normal(out=noise_m)
+            np.multiply(run.sigma_m, noise_m, out=seen)
             seen += v
         for draw in (noise_v, noise_x):
             if draw.shape[0]:
-                rng.standard_normal(out=draw)
+                run.rng.standard_normal(out=draw)
         closed_loop_step(
-            batch, x, v, seen, kinds, params, modulate, aware, moving, base_kind, base_params,
-            given, tail, controller._params, kicks.get(t, empty), noise_v,
-            no_levels if sigma_v is None else sigma_v[:, 0], noise_x,
-            no_levels if sigma_x is None else sigma_x[:, 0], inverse, plant.dt,
-            plant._scheme, f_t, force_t, total, force_norm[t], gamma[t], distance[t],
-            x_next, v_next, dimension=dim,
+            batch, x, v, seen, shared.kinds, shared.parameters, field.obstacles is not None,
+            control.obstacles is not None, shared.moving, field.kind, field.parameters, empty,
+            field.tail_effect, control.parameters, run.kicks.get(t, empty), noise_v,
+            no_levels if run.sigma_v is None else run.sigma_v[:, 0], noise_x,
+            no_levels if run.sigma_x is None else run.sigma_x[:, 0], inverse, plant.dt,
+            plant.scheme, f_t, force_t, total, records["force_norm"][t], records["gamma"][t],
+            records["distance"][t], x_next, v_next, dimension=dim,
         )  # fmt: skip
-        if obstacle_set is None or not len(obstacle_set):
-            gamma[t], distance[t] = np.inf, np.inf
-        if storing:
-            desired[t], forces[t] = f_t[keep], force_t[keep]
+        if run.obstacles is None or not len(run.obstacles):
+            records["gamma"][t], records["distance"][t] = np.inf, np.inf
+        if run.keep is not None:
+            records["desired_velocity"][t], records["force"][t] = f_t[run.keep], force_t[run.keep]
         x, x_next = x_next, x
         v, v_next = v_next, v
-        for moving_set in moving_sets.values():
-            moving_set.step(plant.dt)
-        if progress is not None:
-            progress(t + 1, steps)
+        _after_step(run, t)
     return x, v
 
 
-def _run_general(controller, field, plant, obstacles, shared, x, v, steps, sigma_v, sigma_x,
-                 sigma_m, kicks, rng, keep, storing, positions, velocities, desired, forces,
-                 force_norm, gamma, distance, moving_sets, progress):  # fmt: skip
-    """The loop of :func:`simulate` for any combination (separate kernels per stage)."""
-
-    def measure(t, geometry):
-        if obstacles is None or len(obstacles) == 0:
-            return
-        if geometry is None:
-            geometry = obstacles._evaluate(x)
-        gamma[t] = np.min(geometry.gamma, axis=-1)
-        distance[t] = np.min(geometry.distance, axis=-1)
-
-    for t in range(steps):
-        geometry = controller.obstacles._evaluate(x) if shared else None
-        measure(t, geometry)
-        if storing:
-            positions[t], velocities[t] = x[keep], v[keep]
-        if isinstance(field, ModulationAvoider):
-            f = field.evaluate(x, geometry)
-        else:
-            f = np.asarray(field.evaluate(x), dtype=np.float64)
-        seen = v if sigma_m is None else v + sigma_m * rng.standard_normal(x.shape)
-        force = controller._force(x, seen, behaved(f), geometry)
-        if storing:
-            desired[t], forces[t] = f[keep], force[keep]
-        force_norm[t] = np.sqrt(np.einsum("ij,ij->i", force, force))
-        if t in kicks:
-            force = force + kicks[t]
-        if sigma_v is not None:
-            v = v + sigma_v * rng.standard_normal(x.shape)
-        if sigma_x is not None:
-            x = x + sigma_x * rng.standard_normal(x.shape)
-        x, v = plant.step(x, v, force, check=False)
-        for moving_set in moving_sets.values():
-            moving_set.step(plant.dt)
-        if progress is not None:
-            progress(t + 1, steps)
+def _general_loop(run: _Run, x: np.ndarray, v: np.ndarray):
+    """The loop through the public calls: ``ds(x)``, ``ctrl.force``, ``plant.step``."""
+    records = run.records
+    for t in range(run.steps):
+        if run.obstacles is not None and len(run.obstacles):
+            geometry = run.obstacles.evaluate(x)
+            records["gamma"][t] = np.min(geometry.gamma, axis=-1)
+            records["distance"][t] = np.min(geometry.distance, axis=-1)
+        _store(run, t, x, v)
+        f = _batch(run.field(x), x.shape, "dynamics(x)")
+        seen = v if run.sigma_m is None else v + run.sigma_m * run.rng.standard_normal(x.shape)
+        force = _batch(run.controller.force(x, seen, f), x.shape, "controller.force(x, xdot, f)")
+        if run.keep is not None:
+            records["desired_velocity"][t], records["force"][t] = f[run.keep], force[run.keep]
+        records["force_norm"][t] = np.sqrt(np.einsum("ij,ij->i", force, force))
+        if t in run.kicks:
+            force = force + run.kicks[t]
+        if run.sigma_v is not None:
+            v = v + run.sigma_v * run.rng.standard_normal(x.shape)
+        if run.sigma_x is not None:
+            x = x + run.sigma_x * run.rng.standard_normal(x.shape)
+        state = run.plant.step(x, v, force)
+        x = _batch(state[0], x.shape, "plant.step(...) position")
+        v = _batch(state[1], x.shape, "plant.step(...) velocity")
+        _after_step(run, t)
     return x, v
+
+
+def _batch(value: Any, shape: tuple[int, ...], name: str) -> np.ndarray:
+    """A component's output as a behaved float64 ``(B, N)`` array of the states' shape."""
+    array = behaved(as_float_array(value, name))
+    if array.shape != shape:
+        raise ShapeError(f"{name}: expected shape {shape}, got {tuple(array.shape)}")
+    return array
+
+
+def _check_plant(plant: Any) -> float:
+    """``plant.dt``, or :class:`InvalidParameterError` if ``plant`` is not a :class:`Plant`."""
+    if not isinstance(plant, Plant) or not callable(getattr(plant, "step", None)):
+        raise InvalidParameterError(
+            "plant: expected a Plant (attributes dt and dimension, a method "
+            f"step(x, xdot, force) -> (x, xdot)), got {describe(plant)}"
+        )
+    return as_scalar(plant.dt, "plant.dt", positive=True)
 
 
 def simulate(
-    controller: DampingController,
+    controller: Any,
     dynamics: Any,
-    plant: PointMass,
+    plant: Any,
     x0: Any,
     v0: Any = None,
     *,
@@ -273,10 +290,21 @@ def simulate(
 ) -> Trajectory:
     """Simulate ``B`` agents under ``controller`` following ``dynamics`` on ``plant``.
 
+    Per step: ``f = dynamics(x)``; ``F = controller.force(x, xdot_seen, f)``; the impulse
+    of the step is added to ``F``; velocity noise, then position noise change the true
+    state; ``x, xdot = plant.step(x, xdot, F)``; moving obstacles advance by ``plant.dt``.
+    The generator ``numpy.random.default_rng(seed)`` draws, per step and in this order,
+    ``standard_normal((B, N))`` for the measurement, velocity and position noise whose
+    level is non-zero.
+
     Args:
-        controller: A damping controller.
-        dynamics: The desired velocity ``f(x)`` (e.g. a :class:`ModulationAvoider`).
-        plant: The point-mass plant (its ``dt`` is the control period).
+        controller: Any object with ``force(x, xdot, f) -> (B, N)`` [N], e.g. a
+            :class:`~passive_avoid.control.DampingController`.
+        dynamics: The desired velocity ``f(x)``: a :class:`VelocityField` (e.g. a
+            :class:`~passive_avoid.avoidance.ModulationAvoider`) or any callable
+            ``(B, N) -> (B, N)`` [m/s].
+        plant: A :class:`~passive_avoid.plants.Plant` (``dt`` is the control period), e.g.
+            :class:`~passive_avoid.plants.PointMass`.
         x0: Initial positions, ``(N,)`` or ``(B, N)`` [m].
         v0: Initial velocities (default zero) [m/s].
         steps: Number of time steps ``T``.
@@ -291,7 +319,8 @@ def simulate(
         seed: Seed of the noise generator (``numpy.random.default_rng``).
         allow_unstable: Skip the discrete-time stability check (appendix lemma), e.g. to
             show divergence; otherwise gains beyond ``2 min eig(M) / dt`` raise
-            :class:`~passive_avoid.exceptions.UnstableGainsError`.
+            :class:`~passive_avoid.exceptions.UnstableGainsError` (checked for controllers
+            with ``damping_values`` on plants with a ``mass``).
         store_states: Keep positions, velocities and forces of every step (memory
             ``~ 4 T B N`` floats); ``False`` keeps only norms, Gamma and distances; a
             sequence of agent indices keeps the states of those agents only (in that
@@ -299,24 +328,26 @@ def simulate(
         progress: Called as ``progress(step, steps)`` after every step.
     """
     steps = as_count(steps, "steps")
-    if not isinstance(controller, DampingController):
+    if not callable(getattr(controller, "force", None)):
         raise InvalidParameterError(
-            f"controller: expected a DampingController, got {describe(controller)}"
+            f"controller: expected an object with force(x, xdot, f), got {describe(controller)}"
         )
-    if not isinstance(plant, PointMass):
-        raise InvalidParameterError(f"plant: expected a PointMass, got {describe(plant)}")
+    dt = _check_plant(plant)
     if obstacles is not None and not isinstance(obstacles, ObstacleSet):
         raise InvalidParameterError(
             f"obstacles: expected an ObstacleSet or None, got {describe(obstacles)}"
         )
-    if not as_flag(allow_unstable, "allow_unstable"):
-        check_discrete_stability(controller, plant.mass, plant.dt)
     if progress is not None and not callable(progress):
         raise InvalidParameterError(
             f"progress: expected a callable or None, got {describe(progress)}"
         )
     field = as_velocity_field(dynamics, "dynamics")
-    dim = field.dimension
+    gains = getattr(controller, "damping_values", None)
+    if not as_flag(allow_unstable, "allow_unstable") and gains is not None:
+        mass = getattr(plant, "mass", None)
+        if mass is not None:
+            check_discrete_stability(controller, mass, dt)
+    dim = field.dimension if field.dimension is not None else plant.dimension
     if dim is None:
         dim = infer_dimension(x0, "x0")
     # C order: the compiled kernels see one array type whatever the caller's layout
@@ -333,28 +364,21 @@ def simulate(
                 f"v0: expected shape ({dim},) or x0's {x.shape}, got {tuple(v0_points.shape)}"
             )
         v = np.array(np.broadcast_to(v0_points, x.shape), dtype=np.float64, order="C")
-    _check_dimensions(dim, controller, plant, obstacles)
-
+    sets = _obstacle_sets(obstacles, controller, field)
+    parts = (("obstacles", obstacles), ("controller.obstacles", controller),
+             ("dynamics.obstacles", field))  # fmt: skip
+    for name, part in parts:
+        for candidate in _obstacle_sets(part):
+            if candidate.dimension != dim:
+                raise ShapeError(
+                    f"{name}: dimension {candidate.dimension} does not match the states' "
+                    f"dimension {dim}"
+                )
+    if plant.dimension is not None and plant.dimension != dim:
+        raise ShapeError(f"plant: dimension {plant.dimension} does not match the states' {dim}")
     if obstacles is None:
-        if isinstance(controller, ObstacleAwareController):
-            obstacles = controller.obstacles
-        elif isinstance(field, ModulationAvoider):
-            obstacles = field.obstacles
-    shared = (
-        isinstance(field, ModulationAvoider)
-        and isinstance(controller, ObstacleAwareController)
-        and field.obstacles is controller.obstacles
-        and (obstacles is None or obstacles is field.obstacles)
-    )
-    moving_sets = {
-        id(s): s
-        for s in (
-            obstacles,
-            getattr(field, "obstacles", None),
-            getattr(controller, "obstacles", None),
-        )
-        if isinstance(s, ObstacleSet) and s.is_moving
-    }
+        recorded = _obstacle_sets(controller) or _obstacle_sets(field)
+        obstacles = recorded[0] if recorded else None
 
     sigma_v = _noise_levels(velocity_noise, batch, "velocity_noise")
     sigma_x = _noise_levels(position_noise, batch, "position_noise")
@@ -381,56 +405,38 @@ def simulate(
             raise InvalidParameterError(f"store_states: agent indices must be in 0..{batch - 1}")
         kept = keep.size
     storing = keep is not None
-
-    def new(*shape):
-        return np.empty(shape) if storing else None
-
     try:
-        positions, velocities = new(steps + 1, kept, dim), new(steps + 1, kept, dim)
-        desired, forces = new(steps, kept, dim), new(steps, kept, dim)
-        force_norm = np.empty((steps, batch))
-        gamma = np.full((steps + 1, batch), np.inf)
-        distance = np.full((steps + 1, batch), np.inf)
+        records: dict[str, Any] = {
+            "position": np.empty((steps + 1, kept, dim)) if storing else None,
+            "velocity": np.empty((steps + 1, kept, dim)) if storing else None,
+            "desired_velocity": np.empty((steps, kept, dim)) if storing else None,
+            "force": np.empty((steps, kept, dim)) if storing else None,
+            "force_norm": np.empty((steps, batch)),
+            "gamma": np.full((steps + 1, batch), np.inf),
+            "distance": np.full((steps + 1, batch), np.inf),
+        }
     except (MemoryError, ValueError) as error:
         raise InvalidParameterError(
             f"steps: the records of {steps} steps x {batch} agents do not fit in memory "
             "(store_states=False keeps only norms, Gamma and distances)"
         ) from error
 
-    shared_set = _shared_obstacles(field, controller, obstacles)
-    fused = shared_set is not False and controller.gravity_compensation is None
-    state = (x, v)
-    if fused:
-        state = _run_fused(
-            controller, field, plant, shared_set, x, v, steps, sigma_v, sigma_x, sigma_m,
-            kicks, rng, keep, storing, positions, velocities, desired, forces, force_norm,
-            gamma, distance, moving_sets, progress,
-        )  # fmt: skip
-    else:
-        state = _run_general(
-            controller, field, plant, obstacles, shared, x, v, steps, sigma_v, sigma_x,
-            sigma_m, kicks, rng, keep, storing, positions, velocities, desired, forces,
-            force_norm, gamma, distance, moving_sets, progress,
-        )  # fmt: skip
-    x, v = state
+    moving = [s for s in sets if s.is_moving]
+    run = _Run(field, controller, plant, obstacles, steps, sigma_v, sigma_x, sigma_m, kicks,
+               rng, keep, records, moving, progress)  # fmt: skip
+    forms = _fused_forms(run)
+    x, v = _general_loop(run, x, v) if forms is None else _fused_loop(run, forms, x, v)
     if obstacles is not None and len(obstacles):
-        final = obstacles._evaluate(x)
-        gamma[steps] = np.min(final.gamma, axis=-1)
-        distance[steps] = np.min(final.distance, axis=-1)
-    if storing:
-        positions[steps], velocities[steps] = x[keep], v[keep]
+        final = obstacles.evaluate(x)
+        records["gamma"][steps] = np.min(final.gamma, axis=-1)
+        records["distance"][steps] = np.min(final.distance, axis=-1)
+    _store(run, steps, x, v)
     return Trajectory(
-        time=plant.dt * np.arange(steps + 1),
-        position=positions,
-        velocity=velocities,
-        desired_velocity=desired,
-        force=forces,
-        force_norm=force_norm,
-        gamma=gamma,
-        distance=distance,
+        time=dt * np.arange(steps + 1),
         final_position=x,
         final_velocity=v,
         seed=seed,
+        **records,
     )
 
 

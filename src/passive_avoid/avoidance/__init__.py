@@ -1,7 +1,10 @@
 """Avoidance dynamical system: base velocity fields and their modulation (paper sec. II-B)."""
 
+from ._base_kernel import CONSTANT, LINEAR, ROTATED
 from .base import (
+    BuiltinField,
     CallableField,
+    CompiledField,
     ConstantVelocity,
     LinearAttractor,
     RotatedLinear,
@@ -11,7 +14,12 @@ from .base import (
 from .modulation import ModulationAvoider
 
 __all__ = [
+    "CONSTANT",
+    "LINEAR",
+    "ROTATED",
+    "BuiltinField",
     "CallableField",
+    "CompiledField",
     "ConstantVelocity",
     "LinearAttractor",
     "ModulationAvoider",

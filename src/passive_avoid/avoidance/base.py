@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from abc import ABC, abstractmethod
 from collections.abc import Callable
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -20,11 +20,37 @@ from .._validation import (
     infer_dimension,
 )
 from ..exceptions import InvalidParameterError, ShapeError
+from ..obstacles import CompiledObstacles
 from ._base_kernel import CONSTANT, LINEAR, ROTATED, base_velocities
 
 
+class CompiledField(NamedTuple):
+    """A desired velocity in the form the compiled kernels read.
+
+    Attributes:
+        kind: The base field ``f_b``: ``LINEAR`` (``parameters = [attractor (N), gain,
+            max_speed]``, ``max_speed = inf``: uncapped), ``CONSTANT`` (``[velocity (N)]``)
+            or ``ROTATED`` (2-D, ``[attractor (2), R00, R01, R10, R11, gain, speed,
+            radius]``); codes in :mod:`passive_avoid.avoidance`.
+        parameters: The base field's parameters (float64).
+        obstacles: The obstacles ``f_b`` is modulated around (eq:modulated_ds), or ``None``
+            for the plain base field.
+        tail_effect: The modulation's tail-effect option (see :class:`ModulationAvoider`).
+    """
+
+    kind: int
+    parameters: np.ndarray
+    obstacles: CompiledObstacles | None
+    tail_effect: bool
+
+
 class VelocityField(ABC):
-    """A desired velocity ``f(x)`` [m/s] on points ``x`` [m] of shape ``(..., N)``."""
+    """A desired velocity ``f(x)`` [m/s] on points ``x`` [m] of shape ``(..., N)``.
+
+    A field written in Python works everywhere, including :func:`passive_avoid.simulate`
+    (which then calls it once per step); a field with a :attr:`compiled` form is fused into
+    the compiled closed loop.
+    """
 
     #: Dimension N, or ``None`` if the field works in any dimension.
     dimension: int | None = None
@@ -37,13 +63,22 @@ class VelocityField(ABC):
         dim = self.dimension if self.dimension is not None else infer_dimension(x, "x")
         return self.evaluate(as_points(x, "x", dim))
 
+    @property
+    def compiled(self) -> CompiledField | None:
+        """The compiled form, or ``None`` (evaluated in Python)."""
+        return None
 
-class CompiledField(VelocityField):
-    """A field evaluated by the compiled kernel (``kernel_kind``, ``kernel_params``), so
-    that :class:`~passive_avoid.avoidance.ModulationAvoider` can fuse it into its kernel."""
 
-    kernel_kind: int
-    kernel_params: np.ndarray
+class BuiltinField(VelocityField):
+    """A base field with a compiled per-point function (``_kind``, ``_params``), so that
+    :class:`~passive_avoid.avoidance.ModulationAvoider` and the closed loop fuse it."""
+
+    _kind: int
+    _params: np.ndarray
+
+    @property
+    def compiled(self) -> CompiledField:
+        return CompiledField(self._kind, self._params, None, False)
 
     def evaluate(self, x: np.ndarray) -> np.ndarray:
         """Velocity at points known to be finite (shapes and dtypes are still checked)."""
@@ -55,12 +90,12 @@ class CompiledField(VelocityField):
     def _run(self, x: np.ndarray, check: bool) -> np.ndarray:
         xs = flat(x)
         out = np.empty_like(xs)
-        if base_velocities(xs.shape[0], self.kernel_kind, self.kernel_params, xs, check, out) >= 0:
+        if base_velocities(xs.shape[0], self._kind, self._params, xs, check, out) >= 0:
             check_finite(x, "x")
         return out.reshape(x.shape)
 
 
-class LinearAttractor(CompiledField):
+class LinearAttractor(BuiltinField):
     """``f_b(x) = gain (x_a - x)``, norm capped at ``max_speed`` (paper: gain 1, cap 1 m/s).
 
     Args:
@@ -69,17 +104,32 @@ class LinearAttractor(CompiledField):
         max_speed: Speed cap [m/s] (``None``: uncapped).
     """
 
-    kernel_kind = LINEAR
+    _kind = LINEAR
 
     def __init__(self, attractor: Any, gain: float = 1.0, max_speed: float | None = None):
-        self.attractor = as_vector(attractor, "attractor")
-        self.dimension = self.attractor.shape[0]
-        self.gain = as_scalar(gain, "gain", positive=True)
-        self.max_speed = (
+        attractor = as_vector(attractor, "attractor")
+        self.dimension = attractor.shape[0]
+        gain = as_scalar(gain, "gain", positive=True)
+        self._max_speed = (
             None if max_speed is None else as_scalar(max_speed, "max_speed", positive=True)
         )
-        cap = np.inf if self.max_speed is None else self.max_speed
-        self.kernel_params = np.concatenate([self.attractor, [self.gain, cap]])
+        cap = np.inf if self._max_speed is None else self._max_speed
+        self._params = np.concatenate([attractor, [gain, cap]])
+
+    @property
+    def attractor(self) -> np.ndarray:
+        """``x_a`` [m] (a copy)."""
+        return self._params[: self.dimension].copy()
+
+    @property
+    def gain(self) -> float:
+        """Convergence rate [1/s]."""
+        return float(self._params[self.dimension])
+
+    @property
+    def max_speed(self) -> float | None:
+        """Speed cap [m/s], or ``None``."""
+        return self._max_speed
 
     def __repr__(self) -> str:
         return (
@@ -88,21 +138,25 @@ class LinearAttractor(CompiledField):
         )
 
 
-class ConstantVelocity(CompiledField):
+class ConstantVelocity(BuiltinField):
     """``f_b(x) = v`` everywhere [m/s]."""
 
-    kernel_kind = CONSTANT
+    _kind = CONSTANT
 
     def __init__(self, velocity: Any):
-        self.velocity = as_vector(velocity, "velocity")
-        self.dimension = self.velocity.shape[0]
-        self.kernel_params = self.velocity.copy()
+        self._params = as_vector(velocity, "velocity")
+        self.dimension = self._params.shape[0]
+
+    @property
+    def velocity(self) -> np.ndarray:
+        """``v`` [m/s] (a copy)."""
+        return self._params.copy()
 
     def __repr__(self) -> str:
         return f"ConstantVelocity({self.velocity.tolist()})"
 
 
-class RotatedLinear(CompiledField):
+class RotatedLinear(BuiltinField):
     """2-D ``f(x) = gain R(angle) (x_a - x)``, optionally speed-normalised.
 
     Used in the paper's second discrete-time figure.
@@ -117,7 +171,7 @@ class RotatedLinear(CompiledField):
         radius: Radius of the linear region [m].
     """
 
-    kernel_kind = ROTATED
+    _kind = ROTATED
     dimension = 2
 
     def __init__(
@@ -128,24 +182,20 @@ class RotatedLinear(CompiledField):
         speed: float | None = None,
         radius: float = 1.0,
     ):
-        self.attractor = as_vector(attractor, "attractor", 2)
-        self.angle = as_scalar(angle, "angle")
-        self.gain = as_scalar(gain, "gain", positive=True)
-        self.speed = None if speed is None else as_scalar(speed, "speed", positive=True)
-        self.radius = as_scalar(radius, "radius", positive=True)
-        c, s = np.cos(self.angle), np.sin(self.angle)
-        self.kernel_params = np.array(
-            [
-                *self.attractor,
-                c,
-                -s,
-                s,
-                c,
-                self.gain,
-                np.inf if self.speed is None else self.speed,
-                self.radius,
-            ]
-        )
+        attractor = as_vector(attractor, "attractor", 2)
+        self._angle = as_scalar(angle, "angle")
+        gain = as_scalar(gain, "gain", positive=True)
+        self._speed = None if speed is None else as_scalar(speed, "speed", positive=True)
+        radius = as_scalar(radius, "radius", positive=True)
+        c, s = np.cos(self._angle), np.sin(self._angle)
+        cap = np.inf if self._speed is None else self._speed
+        self._params = np.array([*attractor, c, -s, s, c, gain, cap, radius])
+
+    attractor = property(lambda self: self._params[:2].copy(), doc="``x_a`` [m] (a copy).")
+    angle = property(lambda self: self._angle, doc="Rotation angle [rad].")
+    gain = property(lambda self: float(self._params[6]), doc="Rate [1/s].")
+    speed = property(lambda self: self._speed, doc="Normalised speed [m/s], or ``None``.")
+    radius = property(lambda self: float(self._params[8]), doc="Linear region [m].")
 
     def __repr__(self) -> str:
         return f"RotatedLinear({self.attractor.tolist()}, angle={self.angle}, speed={self.speed})"

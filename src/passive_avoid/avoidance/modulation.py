@@ -52,17 +52,31 @@ class ModulationAvoider(ValidationPolicy, VelocityField):
     ):
         if not isinstance(obstacles, ObstacleSet):
             raise ShapeError(f"obstacles: expected an ObstacleSet, got {type(obstacles).__name__}")
-        self.base = as_velocity_field(base)
-        if self.base.dimension is not None and self.base.dimension != obstacles.dimension:
+        self._base = as_velocity_field(base)
+        if self._base.dimension is not None and self._base.dimension != obstacles.dimension:
             raise ShapeError(
-                f"base: dimension {self.base.dimension} does not match the obstacles' "
+                f"base: dimension {self._base.dimension} does not match the obstacles' "
                 f"dimension {obstacles.dimension}"
             )
-        self.obstacles = obstacles
+        self._obstacles = obstacles
         self.dimension = obstacles.dimension
-        self.tail_effect = as_flag(tail_effect, "tail_effect")
+        self._tail_effect = as_flag(tail_effect, "tail_effect")
         self.strict = as_flag(strict, "strict")
-        self._compiled_base = isinstance(self.base, CompiledField)
+
+    base = property(lambda self: self._base, doc="The base velocity ``f_b``.")
+    obstacles = property(lambda self: self._obstacles, doc="The obstacles avoided.")
+    tail_effect = property(lambda self: self._tail_effect, doc="The tail-effect option.")
+
+    @property
+    def compiled(self) -> CompiledField | None:
+        """The compiled form: the base field's, modulated around :attr:`obstacles`
+        (``None`` if the base field is Python code)."""
+        base = self._base.compiled
+        if base is None:
+            return None
+        return CompiledField(
+            base.kind, base.parameters, self._obstacles.compiled, self._tail_effect
+        )
 
     def __call__(self, x: Any, geometry: ObstacleGeometry | None = None) -> np.ndarray:
         """Avoidance velocity at ``x`` (shape ``(..., N)``) [m/s].
@@ -97,16 +111,17 @@ class ModulationAvoider(ValidationPolicy, VelocityField):
         """The fused kernel on ``(M, N)`` rows."""
         m = xs.shape[0]
         out = np.empty_like(xs)
-        kinds, params = self.obstacles.kernel_arrays
-        if self._compiled_base:
-            base_kind, base_params, given = self.base.kernel_kind, self.base.kernel_params, xs
+        kinds, params, moving, _ = self._obstacles.compiled
+        base_field = self._base.compiled
+        if base_field is not None:
+            base_kind, base_params, given = base_field.kind, base_field.parameters, xs
         else:
             if check:
                 check_finite(xs, "x")
             base_kind, base_params = GIVEN, _NO_PARAMETERS
             given = behaved(np.asarray(self.base.evaluate(xs), dtype=np.float64))
-        status = avoid(m, xs, kinds, params, self.obstacles.is_moving, base_kind, base_params,
-                       given, self.tail_effect, check, out)  # fmt: skip
+        status = avoid(m, xs, kinds, params, moving, base_kind, base_params, given,
+                       self._tail_effect, check, out)  # fmt: skip
         if status >= 0:
             check_finite(xs, "x")
         return out

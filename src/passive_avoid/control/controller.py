@@ -22,7 +22,7 @@ from .._validation import (
     state_rows,
 )
 from ..exceptions import InvalidParameterError, ShapeError
-from ..obstacles import ObstacleGeometry
+from ..obstacles import CompiledObstacles, ObstacleGeometry
 from . import _damping_kernel as kernel
 
 _STATE_NAMES = ("x", "xdot", "f")
@@ -61,6 +61,25 @@ class DampingDiagnostics(NamedTuple):
     compliant_damping: np.ndarray
 
 
+#: Kind code of the damping law of eq:control_command (both controllers).
+DAMPING = 0
+
+
+class CompiledController(NamedTuple):
+    """A controller in the form the compiled closed loop reads.
+
+    Attributes:
+        kind: Control law (:data:`DAMPING`: ``D (f - xdot)``, eq:control_command).
+        parameters: Gains ``(s_o, s_f, s_c, Gamma_crit, speed_critical, max_force)``,
+            shape ``(6,)`` [N s/m, -, m/s, N] (``max_force = inf``: uncapped).
+        obstacles: The obstacles the damping depends on, or ``None`` (the baseline).
+    """
+
+    kind: int
+    parameters: np.ndarray
+    obstacles: CompiledObstacles | None
+
+
 class DampingController(ValidationPolicy, ABC):
     """``tau_c = g(x) + D(x, xdot) (f(x) - xdot)`` (eq:control_command).
 
@@ -96,12 +115,12 @@ class DampingController(ValidationPolicy, ABC):
         strict: bool,
     ) -> None:
         # s_follow first: the baseline passes it as s_obstacle too
-        self.s_follow = as_scalar(s_follow, "s_follow", positive=True)
-        self.s_compliant = as_scalar(s_compliant, "s_compliant", positive=True)
-        self.s_obstacle = as_scalar(s_obstacle, "s_obstacle", positive=True)
-        self.gamma_critical = as_scalar(gamma_critical, "gamma_critical", greater_than=1.0)
-        self.speed_critical = as_scalar(speed_critical, "speed_critical", positive=True)
-        self.max_force = (
+        s_follow = as_scalar(s_follow, "s_follow", positive=True)
+        s_compliant = as_scalar(s_compliant, "s_compliant", positive=True)
+        s_obstacle = as_scalar(s_obstacle, "s_obstacle", positive=True)
+        gamma_critical = as_scalar(gamma_critical, "gamma_critical", greater_than=1.0)
+        speed_critical = as_scalar(speed_critical, "speed_critical", positive=True)
+        self._max_force = (
             None if max_force is None else as_scalar(max_force, "max_force", positive=True)
         )
         if gravity_compensation is not None and not callable(gravity_compensation):
@@ -109,16 +128,64 @@ class DampingController(ValidationPolicy, ABC):
                 "gravity_compensation: expected a callable x (M, N) -> force (M, N) or None, "
                 f"got {type(gravity_compensation).__name__}"
             )
-        self.gravity_compensation = gravity_compensation
+        self._gravity_compensation = gravity_compensation
         self.strict = as_flag(strict, "strict")
         params = np.empty(kernel.N_PARAMETERS)
-        params[kernel.S_OBSTACLE] = self.s_obstacle
-        params[kernel.S_FOLLOW] = self.s_follow
-        params[kernel.S_COMPLIANT] = self.s_compliant
-        params[kernel.GAMMA_CRITICAL] = self.gamma_critical
-        params[kernel.SPEED_CRITICAL] = self.speed_critical
-        params[kernel.MAX_FORCE] = np.inf if self.max_force is None else self.max_force
+        params[kernel.S_OBSTACLE] = s_obstacle
+        params[kernel.S_FOLLOW] = s_follow
+        params[kernel.S_COMPLIANT] = s_compliant
+        params[kernel.GAMMA_CRITICAL] = gamma_critical
+        params[kernel.SPEED_CRITICAL] = speed_critical
+        params[kernel.MAX_FORCE] = np.inf if self._max_force is None else self._max_force
         self._params = params
+
+    # -- parameters: read-only (the compiled form is packed once, at construction) ------
+    @property
+    def s_follow(self) -> float:
+        """Damping along the desired velocity ``s^f`` [N s/m]."""
+        return float(self._params[kernel.S_FOLLOW])
+
+    @property
+    def s_compliant(self) -> float:
+        """Compliant damping ``s^c`` [N s/m]."""
+        return float(self._params[kernel.S_COMPLIANT])
+
+    @property
+    def s_obstacle(self) -> float:
+        """Damping toward obstacles ``s^o`` [N s/m] (``s_follow`` for the baseline)."""
+        return float(self._params[kernel.S_OBSTACLE])
+
+    @property
+    def gamma_critical(self) -> float:
+        """``Gamma^crit`` of eq:weight_function."""
+        return float(self._params[kernel.GAMMA_CRITICAL])
+
+    @property
+    def speed_critical(self) -> float:
+        """Desired speed below which the compliant damping blends toward ``s_follow`` [m/s]."""
+        return float(self._params[kernel.SPEED_CRITICAL])
+
+    @property
+    def max_force(self) -> float | None:
+        """Cap on the norm of ``D (f - xdot)`` [N], or ``None``."""
+        return self._max_force
+
+    @property
+    def gravity_compensation(self) -> Callable[[np.ndarray], np.ndarray] | None:
+        """``g(x)`` added to the force, or ``None``."""
+        return self._gravity_compensation
+
+    @property
+    def compiled(self) -> CompiledController | None:
+        """The controller as the compiled closed loop reads it (``None`` with a gravity
+        compensation, which is Python code)."""
+        if self._gravity_compensation is not None:
+            return None
+        obstacles = self._compiled_obstacles()
+        return CompiledController(DAMPING, self._params, obstacles)
+
+    def _compiled_obstacles(self) -> CompiledObstacles | None:
+        return None
 
     @property
     @abstractmethod

@@ -8,7 +8,7 @@ from typing import Any
 import numpy as np
 
 from ..exceptions import ShapeError
-from ..obstacles import ObstacleGeometry, ObstacleSet
+from ..obstacles import CompiledObstacles, ObstacleGeometry, ObstacleSet
 from .controller import DampingController
 
 
@@ -73,8 +73,16 @@ class ObstacleAwareController(DampingController):
             gravity_compensation=gravity_compensation,
             strict=strict,
         )
-        self.obstacles = obstacles
+        self._obstacles = obstacles
         self._cache_hot_attributes()
+
+    @property
+    def obstacles(self) -> ObstacleSet:
+        """The obstacles the damping is aware of."""
+        return self._obstacles
+
+    def _compiled_obstacles(self) -> CompiledObstacles:
+        return self._obstacles.compiled
 
     @property
     def damping_values(self) -> tuple[float, ...]:
@@ -85,7 +93,8 @@ class ObstacleAwareController(DampingController):
         return self.obstacles.dimension
 
     def _kernel_obstacles(self) -> tuple[np.ndarray, np.ndarray]:
-        return self.obstacles.kernel_arrays
+        compiled = self._obstacles.compiled
+        return compiled.kinds, compiled.parameters
 
     def _checked_geometry(
         self, geometry: Any, batch: tuple[int, ...], check: bool

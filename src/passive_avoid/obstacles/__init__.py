@@ -3,11 +3,12 @@
 from .cuboid import Cuboid
 from .ellipsoid import Ellipsoid
 from .obstacle import Obstacle
-from .obstacle_set import ObstacleGeometry, ObstacleSet
+from .obstacle_set import CompiledObstacles, ObstacleGeometry, ObstacleSet
 from .rotation import rotation_matrix
 from .star_shape import StarShape
 
 __all__ = [
+    "CompiledObstacles",
     "Cuboid",
     "Ellipsoid",
     "Obstacle",

@@ -46,6 +46,26 @@ class ObstacleGeometry(NamedTuple):
     distance: np.ndarray
 
 
+class CompiledObstacles(NamedTuple):
+    """An :class:`ObstacleSet` in the form the compiled kernels read.
+
+    Attributes:
+        kinds: Shape code of each obstacle (``Obstacle.kind``), shape ``(K,)``, int64.
+        parameters: One packed row per obstacle, shape ``(K, P)``: ``[center (N) |
+            rotation (N*N, row-major) | reference point (N, local) | shape (N + 2) | R0 |
+            linear velocity (N) | angular velocity (3)]`` [m, m/s, rad/s]; the shape block
+            is the shape's own (``Obstacle._shape_parameters``), margins applied.
+        moving: Whether any obstacle has a velocity (the modulation then works in the
+            obstacles' frames).
+        dimension: N.
+    """
+
+    kinds: np.ndarray
+    parameters: np.ndarray
+    moving: bool
+    dimension: int
+
+
 class ObstacleSet:
     """K obstacles of one dimension N, evaluated all at once.
 
@@ -101,9 +121,10 @@ class ObstacleSet:
         row[angular : angular + obstacle._angular_velocity.size] = obstacle._angular_velocity
 
     @property
-    def kernel_arrays(self) -> tuple[np.ndarray, np.ndarray]:
-        """``(kinds (K,), parameters (K, P))`` as read by the compiled kernels."""
-        return self._kinds, self._params
+    def compiled(self) -> CompiledObstacles:
+        """The obstacles as the compiled kernels read them. The arrays are the set's own:
+        :meth:`step` and :meth:`set_pose` update them in place; do not write to them."""
+        return CompiledObstacles(self._kinds, self._params, self._moving, self._dimension)
 
     # -- container protocol ------------------------------------------------------------
     def __len__(self) -> int:

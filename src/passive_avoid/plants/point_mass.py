@@ -18,6 +18,7 @@ from .._validation import (
 from ..analysis.discrete import smallest_mass
 from ..exceptions import InvalidParameterError, ShapeError
 from ._point_mass_kernel import EULER, SEMI_IMPLICIT, TRAPEZOID, integrate
+from .protocol import POINT_MASS, CompiledPlant
 
 
 class PlantState(NamedTuple):
@@ -51,42 +52,44 @@ class PointMass:
     """
 
     def __init__(self, mass: Any = 1.0, dt: float = 0.01, integrator: str = "euler"):
-        self.dt = as_scalar(dt, "dt", positive=True)
+        self._dt = as_scalar(dt, "dt", positive=True)
         m = as_float_array(mass, "mass")
         check_finite(m, "mass")
-        self.smallest_mass = smallest_mass(m)
-        self._inverse: np.ndarray | float
-        if m.ndim == 0:
-            self.mass: float | np.ndarray = float(m)
-        else:
-            self.mass = np.array(m)
-        self._fixed_dimension = None if m.ndim == 0 else self.mass.shape[0]
+        self._smallest_mass = smallest_mass(m)
+        self._mass: float | np.ndarray = float(m) if m.ndim == 0 else np.array(m)
+        self.dimension: int | None = None if m.ndim == 0 else m.shape[0]
         self._inverses: dict[int, np.ndarray] = {}
         if not isinstance(integrator, str) or integrator not in INTEGRATORS:
             raise InvalidParameterError(
                 f"integrator: expected one of {sorted(INTEGRATORS)}, got {integrator!r}"
             )
-        self.integrator = integrator
-        self._scheme = INTEGRATORS[integrator]
+        self._integrator = integrator
+        inverse = 1.0 / self._mass if m.ndim == 0 else np.linalg.inv(self._mass)
+        self._compiled = CompiledPlant(
+            POINT_MASS, np.asarray(inverse), self._dt, INTEGRATORS[integrator]
+        )
+
+    mass = property(lambda self: self._mass, doc="Mass [kg]: a scalar or an SPD matrix.")
+    dt = property(lambda self: self._dt, doc="Time step [s].")
+    integrator = property(lambda self: self._integrator, doc="The update rule's name.")
+    smallest_mass = property(lambda self: self._smallest_mass, doc="``min eig(M)`` [kg].")
+    compiled = property(lambda self: self._compiled, doc="The compiled form (CompiledPlant).")
 
     def _inverse(self, dimension: int) -> np.ndarray:
         inverse = self._inverses.get(dimension)
         if inverse is None:
-            if isinstance(self.mass, np.ndarray):
-                if dimension != self.mass.shape[0]:
-                    raise ShapeError(
-                        f"x: expected shape (..., {self.mass.shape[0]}) for the "
-                        f"{self.mass.shape[0]}-D mass matrix, got (..., {dimension})"
-                    )
-                inverse = np.ascontiguousarray(np.linalg.inv(self.mass))
-            else:
-                inverse = np.eye(dimension) / self.mass
+            if self.dimension is not None and dimension != self.dimension:
+                raise ShapeError(
+                    f"x: expected shape (..., {self.dimension}) for the "
+                    f"{self.dimension}-D mass matrix, got (..., {dimension})"
+                )
+            inverse = self._compiled.inverse_matrix(dimension)
             self._inverses[dimension] = inverse
         return inverse
 
     def acceleration(self, force: Any) -> np.ndarray:
         """``M^{-1} tau`` [m/s^2], shape ``(..., N)``."""
-        dim = self._fixed_dimension
+        dim = self.dimension
         if dim is None:
             dim = infer_dimension(force, "force")
         fs = as_points(force, "force", dim, like="mass")
@@ -97,7 +100,7 @@ class PointMass:
 
         ``check=False`` skips the NaN/inf scan (shapes are always checked).
         """
-        dim = self._fixed_dimension  # a mass matrix fixes N
+        dim = self.dimension  # a mass matrix fixes N
         like = "mass"
         if dim is None:
             dim = x.shape[-1] if type(x) is np.ndarray and x.ndim else infer_dimension(x, "x")
@@ -108,8 +111,8 @@ class PointMass:
             inverse = self._inverse(dim)
         x_out, v_out = np.empty_like(xs), np.empty_like(vs)
         check = True if check else False  # a Python bool: one compiled signature
-        bad = integrate(xs.shape[0], xs, vs, fs, inverse, self.dt, self._scheme, check, x_out,
-                        v_out)  # fmt: skip
+        bad = integrate(xs.shape[0], xs, vs, fs, inverse, self._dt, self._compiled.scheme,
+                        check, x_out, v_out)  # fmt: skip
         if bad >= 0:
             check_finite((xs, vs, fs)[bad], ("x", "xdot", "force")[bad])
         return PlantState(restore(x_out, x), restore(v_out, x))

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ...analysis import discrete_stability_bound
+from ...analysis import discrete_stability_bound, velocity_error_eigenvalues
 from .result import CheckResult
 
 
@@ -12,9 +12,7 @@ def check_discrete(subject: str, controller, plant, states) -> CheckResult:
     """Eigenvalues of ``I - dt M^{-1} D`` (eq:discrete_time_proof) over sampled states."""
     x, xdot, f = states
     damping = controller.damping(x, xdot, f)
-    n = x.shape[1]
-    inverse = plant._inverse(n)
-    eigenvalues = np.linalg.eigvals(np.eye(n) - plant.dt * inverse @ damping).real
+    eigenvalues = velocity_error_eigenvalues(damping, plant.mass, plant.dt).real
     radius = float(np.max(np.abs(eigenvalues)))
     bound = discrete_stability_bound(plant.mass, plant.dt)
     largest = max(controller.damping_values)
