@@ -88,7 +88,7 @@ def test_collision_bound_functions():
 
 @pytest.mark.parametrize("k", [0.5, 1.0, 2.0, 2.1, 2.5])
 def test_discrete_time_scene_one(k):
-    """SPEC 8 "discrete time 1": f = (1, 0), dt 0.4, xdot0 = (1, -1)."""
+    """The authors' "discrete time 1" scene: f = (1, 0), dt 0.4, xdot0 = (1, -1)."""
     dt = 0.4
     plant = pa.PointMass(1.0, dt)
     controller = pa.VelocityPreservingController(0.9 * k / dt, 1.0 * k / dt)

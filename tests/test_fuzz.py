@@ -1,4 +1,4 @@
-"""Malformed input to every public entry point (issue 6, parts 2 and 3).
+"""Malformed input to every public entry point.
 
 Every case must either raise the documented exception (a subclass of
 :class:`passive_avoid.exceptions.InvalidInputError` whose message names the argument and

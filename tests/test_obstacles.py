@@ -248,3 +248,16 @@ def test_star_shape_closed_form(rng):
     rho = 1.1 + 0.3 * np.cos(4 * theta)
     expected = np.where(d >= rho, 1 + d - rho, d / rho)
     np.testing.assert_allclose(pa.ObstacleSet([star]).gamma(x)[:, 0], expected, rtol=1e-12)
+
+
+@pytest.mark.parametrize("kind", ["ellipsoid", "cuboid", "ray", "star"])
+@pytest.mark.parametrize("seed", range(3))
+def test_bounding_radius_contains_the_inflated_shape(kind, seed):
+    from helpers import varied_obstacle
+
+    rng = np.random.default_rng(seed)
+    obstacle = varied_obstacle(rng, 2 if kind == "star" else int(rng.integers(2, 5)), kind)
+    directions = rng.normal(size=(500, obstacle.dimension))
+    directions /= np.linalg.norm(directions, axis=1, keepdims=True)
+    beyond = obstacle.center + 1.001 * obstacle.bounding_radius * directions
+    assert np.all(pa.ObstacleSet([obstacle]).gamma(beyond) > 1.0)

@@ -1,4 +1,4 @@
-"""Property tests over random scenes (issue 6, part 3).
+"""Property tests over random scenes.
 
 Scenes: 1-12 obstacles of every shape (Ellipsoid, Cuboid with the Euclidean and the ray
 distance, StarShape in 2-D), random margins (also negative), rotations, reference points
@@ -111,7 +111,8 @@ def test_desired_velocity_is_finite_bounded_and_never_enters_an_obstacle(situati
     f_b = base(x)
     assert f.shape == x.shape
     assert np.all(np.isfinite(f))
-    # SPEC 2: |f| <= 2 |f_b| / min(r . n). Per obstacle f_o = (lambda_r P + lambda_e (I - P))
+    # the bound of docs/paper-mapping.md: |f| <= 2 |f_b| / min(r . n).
+    # Per obstacle f_o = (lambda_r P + lambda_e (I - P))
     # f_b with the oblique projection P = r n^T / (r . n); the norm of that operator is
     # convex in (lambda_r, lambda_e) in [0, 2]^2, so at most its value at a corner,
     # 2 / (r . n); |f| is a weighted mean of the |f_o| (static obstacles)

@@ -1,4 +1,4 @@
-"""Soak test: 1e7 random agent-steps over random scenes, zero NaN/inf (issue 6, part 3).
+"""Soak test: 1e7 random agent-steps over random scenes, zero NaN/inf.
 
 Not part of the default run (marked ``slow``; ``tests/conftest.py`` skips it). Run it with
 one command from the repository root::

@@ -179,6 +179,10 @@ class Cuboid(Obstacle):
         """``"euclidean"`` or ``"ray"``."""
         return self._distance_mode
 
+    @property
+    def bounding_radius(self) -> float:
+        return float(np.linalg.norm(self._core) + self._radius)
+
     def _shape_parameters(self) -> np.ndarray:
         euclidean = 1.0 if self._distance_mode == "euclidean" else 0.0
         return np.concatenate([self._core, [self._radius, euclidean]])

@@ -82,5 +82,9 @@ class Ellipsoid(Obstacle):
         """Semi-axis lengths without margin [m]."""
         return self._semi_axes.copy()
 
+    @property
+    def bounding_radius(self) -> float:
+        return float(np.max(self._semi_axes + self.margin))
+
     def _shape_parameters(self) -> np.ndarray:
         return np.concatenate([self._semi_axes + self.margin, [0.0, 0.0]])

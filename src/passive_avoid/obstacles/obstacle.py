@@ -168,6 +168,11 @@ class Obstacle(ABC):
         return self._angular_velocity.copy()
 
     @property
+    @abstractmethod
+    def bounding_radius(self) -> float:
+        """Radius of a ball about :attr:`center` that contains the inflated shape [m]."""
+
+    @property
     def is_moving(self) -> bool:
         """Whether the obstacle has a non-zero linear or angular velocity."""
         return bool(np.any(self._linear_velocity) or np.any(self._angular_velocity))

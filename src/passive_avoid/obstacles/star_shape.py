@@ -99,5 +99,9 @@ class StarShape(Obstacle):
         """Number of lobes."""
         return self._lobes
 
+    @property
+    def bounding_radius(self) -> float:
+        return self._radius + abs(self._amplitude) + self.margin
+
     def _shape_parameters(self) -> np.ndarray:
         return np.array([self._radius + self.margin, self._amplitude, float(self._lobes), 0.0])

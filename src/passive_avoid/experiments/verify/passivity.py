@@ -12,7 +12,7 @@ TOLERANCE = 1e-9
 
 
 def check_passivity(subject: str, controller, states) -> list[CheckResult]:
-    """Outside the non-passive ellipsoid (SPEC 4) the controller must not inject energy.
+    """Outside the non-passive ellipsoid (lemma:passivity) the controller must not inject energy.
 
     Also reports the fraction of states inside the region, and whether the paper's
     sufficient condition ``|xdot| >= |f|`` (stated for ``D = I``) carries over to the

@@ -6,7 +6,6 @@ from typing import NamedTuple
 
 import numpy as np
 
-from ...obstacles import Cuboid, Ellipsoid, Obstacle, StarShape
 from ..scenes import Scene
 
 
@@ -24,22 +23,10 @@ def scene_box(scene: Scene, pad: float = 0.5) -> tuple[np.ndarray, np.ndarray]:
     if scene.dynamics.attractor is not None:
         points.append(np.array([scene.dynamics.attractor]))
     for obstacle in scene.build_obstacles():
-        extent = _extent(obstacle)
+        extent = obstacle.bounding_radius
         points.append(np.array([obstacle.center - extent, obstacle.center + extent]))
     stacked = np.concatenate(points)
     return stacked.min(axis=0) - pad, stacked.max(axis=0) + pad
-
-
-def _extent(obstacle: Obstacle) -> float:
-    """Radius of a ball around the obstacle's center that contains it (with margin)."""
-    margin = max(obstacle.margin, 0.0)
-    if isinstance(obstacle, Cuboid):
-        return float(np.linalg.norm(obstacle.axes_lengths) / 2 + margin)
-    if isinstance(obstacle, Ellipsoid):
-        return float(np.max(obstacle.semi_axes) + margin)
-    if isinstance(obstacle, StarShape):
-        return float(obstacle.radius + abs(obstacle.amplitude) + margin)
-    return 1.0
 
 
 def sample_states(scene: Scene, field, count: int, rng: np.random.Generator) -> States:
