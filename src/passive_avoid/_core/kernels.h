@@ -1,0 +1,376 @@
+/* Batch kernels: loops over chunks of PA_CHUNK points around the per-point functions.
+ *
+ * Every kernel works on C-contiguous float64 arrays and returns a status: the (flat)
+ * index of the first bad input value, or which input holds one (0, 1, 2), or -1 when all
+ * is well, or PA_NO_MEMORY if scratch could not be allocated. Batches of at least
+ * PA_PARALLEL_THRESHOLD points are split over OpenMP threads, a dynamic schedule handing
+ * out PA_DYNAMIC_CHUNKS chunks at a time; smaller batches run serially without entering
+ * OpenMP at all. (An `if(m >= 256)` clause on the parallel loop would still build a
+ * one-thread team through libgomp: ~0.6 us per call measured on the 2-core VM, a fifth of
+ * a single-agent force call.) Scratch is allocated once per chunk, never per point;
+ * chunks are independent (each point writes only its own rows), so the threads give
+ * bit-identical results to the serial loop.
+ */
+#ifndef PASSIVE_AVOID_KERNELS_H
+#define PASSIVE_AVOID_KERNELS_H
+
+#include "closed_loop.h"
+#include "damping.h"
+#include "fields.h"
+#include "geometry.h"
+#include "modulation.h"
+#include "point_mass.h"
+#include "shapes.h"
+
+#ifdef _OPENMP
+#define PA_OPENMP 1
+#else
+#define PA_OPENMP 0
+#endif
+
+/* Run BODY (which sees the chunk index `c` and may set `pa_failed = 1`) for every chunk
+ * of `m` points, multi-threaded from PA_PARALLEL_THRESHOLD points on. */
+#define PA_FOR_CHUNKS(m, ...)                                                              \
+    do {                                                                                   \
+        const int64_t pa_count_ = pa_chunks(m);                                            \
+        if ((m) >= PA_PARALLEL_THRESHOLD) {                                                \
+            _Pragma("omp parallel for schedule(dynamic, 2) reduction(| : pa_failed)")      \
+            for (int64_t c = 0; c < pa_count_; c++) { __VA_ARGS__ }                        \
+        } else {                                                                           \
+            for (int64_t c = 0; c < pa_count_; c++) { __VA_ARGS__ }                        \
+        }                                                                                  \
+    } while (0)
+
+#define PA_FIRST(c) ((c) * PA_CHUNK)
+#define PA_LAST(c, m) ((c) * PA_CHUNK + PA_CHUNK < (m) ? (c) * PA_CHUNK + PA_CHUNK : (m))
+
+/* Scratch of `count` doubles (at least one), or NULL. */
+PA_INLINE double *pa_scratch(int64_t count) {
+    return (double *)malloc((size_t)(count > 0 ? count : 1) * sizeof(double));
+}
+
+/* 0, 1 or 2 for the first of x, xdot, f (each m * n values) holding a bad value, or -1. */
+static int64_t pa_first_bad_state(const double *x, const double *xdot, const double *f,
+                                  int64_t count) {
+    if (pa_first_bad(x, count) >= 0) return 0;
+    if (pa_first_bad(xdot, count) >= 0) return 1;
+    if (pa_first_bad(f, count) >= 0) return 2;
+    return -1;
+}
+
+/* Geometry of K obstacles at M points: gamma (M, K), normal (M, K, N), ref_dir
+ * (M, K, N), distance (M, K). Returns the index of the first bad coordinate, or -1. */
+static int64_t pa_evaluate_obstacles(int64_t m, int64_t n, int64_t k, int64_t stride,
+                                     const double *points, const int64_t *kinds,
+                                     const double *params, double *gamma, double *normal,
+                                     double *ref_dir, double *distance) {
+    int64_t bad = pa_first_bad(points, m * n);
+    if (bad >= 0) return bad;
+    int pa_failed = 0;
+    PA_FOR_CHUNKS(m, {
+        double *work = pa_scratch(PA_WORK_ROWS * n);
+        if (!work) {
+            pa_failed |= 1;
+            continue;
+        }
+        for (int64_t p = PA_FIRST(c); p < PA_LAST(c, m); p++) {
+            pa_evaluate_point(points + p * n, kinds, params, stride, k, work, gamma + p * k,
+                              normal + p * k * n, ref_dir + p * k * n, distance + p * k, n);
+        }
+        free(work);
+    });
+    return pa_failed ? PA_NO_MEMORY : -1;
+}
+
+/* Body velocity of every obstacle at every point: out (M, K, N). */
+static int64_t pa_obstacle_velocities(int64_t m, int64_t n, int64_t k, int64_t stride,
+                                      const double *points, const double *params,
+                                      double *out) {
+    int pa_failed = 0;
+    PA_FOR_CHUNKS(m, {
+        for (int64_t p = PA_FIRST(c); p < PA_LAST(c, m); p++) {
+            for (int64_t o = 0; o < k; o++) {
+                pa_body_velocity(points + p * n, params + o * stride, out + (p * k + o) * n,
+                                 n);
+            }
+        }
+    });
+    return pa_failed ? PA_NO_MEMORY : -1;
+}
+
+/* Base velocity field `kind` at M points -> out (M, N); with `check`, returns the index
+ * of the first bad coordinate, else -1. */
+static int64_t pa_base_velocities(int64_t m, int64_t n, int64_t kind, const double *params,
+                                  const double *points, int check, double *out) {
+    if (check) {
+        int64_t bad = pa_first_bad(points, m * n);
+        if (bad >= 0) return bad;
+    }
+    int pa_failed = 0;
+    PA_FOR_CHUNKS(m, {
+        for (int64_t p = PA_FIRST(c); p < PA_LAST(c, m); p++) {
+            pa_base_velocity(kind, params, points + p * n, out + p * n, n);
+        }
+    });
+    return pa_failed ? PA_NO_MEMORY : -1;
+}
+
+/* Modulation on precomputed geometry gamma (M, K), normal and ref_dir (M, K, N) of the
+ * base velocities `base (M, N)`; `velocity (M, K, N)` the obstacles' body velocities, or
+ * NULL for static obstacles. */
+static int64_t pa_modulate(int64_t m, int64_t n, int64_t k, const double *gamma,
+                           const double *normal, const double *ref_dir, const double *base,
+                           const double *velocity, int tail_effect, double *out) {
+    int moving = velocity != NULL && k > 0;
+    int pa_failed = 0;
+    PA_FOR_CHUNKS(m, {
+        double *w = pa_scratch(k + (k + 3) * n);
+        if (!w) {
+            pa_failed |= 1;
+            continue;
+        }
+        double *work = w + k;
+        for (int64_t p = PA_FIRST(c); p < PA_LAST(c, m); p++) {
+            for (int64_t i = 0; i < n; i++) work[(k + 2) * n + i] = base[p * n + i];
+            pa_modulate_point(gamma + p * k, normal + p * k * n, ref_dir + p * k * n,
+                              moving ? velocity + p * k * n : NULL, moving, tail_effect, k, w,
+                              work, out + p * n, n);
+        }
+        free(w);
+    });
+    return pa_failed ? PA_NO_MEMORY : -1;
+}
+
+/* Fused geometry + base field + modulation: the avoidance velocity at each point.
+ * `base_kind` selects a compiled base field or PA_GIVEN (read the base velocities from
+ * base_given (M, N)). With `check`, returns the index of the first bad coordinate. */
+static int64_t pa_avoid(int64_t m, int64_t n, int64_t k, int64_t stride, const double *points,
+                        const int64_t *kinds, const double *params, int moving,
+                        int64_t base_kind, const double *base_params, const double *base_given,
+                        int tail_effect, int check, double *out) {
+    if (check) {
+        int64_t bad = pa_first_bad(points, m * n);
+        if (bad >= 0) return bad;
+    }
+    int pa_failed = 0;
+    PA_FOR_CHUNKS(m, {
+        double *geometry = pa_scratch(PA_WORK_ROWS * n + 3 * k + 3 * k * n + (k + 3) * n);
+        if (!geometry) {
+            pa_failed |= 1;
+            continue;
+        }
+        double *gamma = geometry + PA_WORK_ROWS * n;
+        double *distance = gamma + k;
+        double *weights = distance + k;
+        double *normal = weights + k;
+        double *ref_dir = normal + k * n;
+        double *velocity = ref_dir + k * n;
+        double *work = velocity + k * n;
+        for (int64_t p = PA_FIRST(c); p < PA_LAST(c, m); p++) {
+            const double *x = points + p * n;
+            double *base = work + (k + 2) * n;
+            if (base_kind == PA_GIVEN) {
+                for (int64_t i = 0; i < n; i++) base[i] = base_given[p * n + i];
+            } else {
+                pa_base_velocity(base_kind, base_params, x, base, n);
+            }
+            pa_evaluate_point(x, kinds, params, stride, k, geometry, gamma, normal, ref_dir,
+                              distance, n);
+            if (moving) {
+                for (int64_t o = 0; o < k; o++) {
+                    pa_body_velocity(x, params + o * stride, velocity + o * n, n);
+                }
+            }
+            pa_modulate_point(gamma, normal, ref_dir, velocity, moving, tail_effect, k,
+                              weights, work, out + p * n, n);
+        }
+        free(geometry);
+    });
+    return pa_failed ? PA_NO_MEMORY : -1;
+}
+
+/* Fused geometry + damping design + force (eq:control_command) at each state. With
+ * `check`, returns the index (0 x, 1 xdot, 2 f) of an input with bad values, else -1. */
+static int64_t pa_forces(int64_t m, int64_t n, int64_t k, int64_t stride, const double *points,
+                         const double *xdot, const double *f, const int64_t *kinds,
+                         const double *params, const double *controller, int check,
+                         double *out) {
+    if (check) {
+        int64_t bad = pa_first_bad_state(points, xdot, f, m * n);
+        if (bad >= 0) return bad;
+    }
+    int pa_failed = 0;
+    PA_FOR_CHUNKS(m, {
+        double *geometry = pa_scratch(PA_WORK_ROWS * n + 3 * k + 2 * k * n + 3 * n);
+        if (!geometry) {
+            pa_failed |= 1;
+            continue;
+        }
+        double *gamma = geometry + PA_WORK_ROWS * n;
+        double *distance = gamma + k;
+        double *weights = distance + k;
+        double *normal = weights + k;
+        double *ref_dir = normal + k * n;
+        double *basis = ref_dir + k * n;
+        for (int64_t p = PA_FIRST(c); p < PA_LAST(c, m); p++) {
+            pa_evaluate_point(points + p * n, kinds, params, stride, k, geometry, gamma, normal,
+                              ref_dir, distance, n);
+            pa_damping_force(gamma, normal, k, f + p * n, xdot + p * n, controller, weights,
+                             basis, out + p * n, n);
+        }
+        free(geometry);
+    });
+    return pa_failed ? PA_NO_MEMORY : -1;
+}
+
+/* pa_damping_force on precomputed geometry gamma (M, K), normal (M, K, N). */
+static int64_t pa_forces_from_geometry(int64_t m, int64_t n, int64_t k, const double *gamma,
+                                       const double *normal, const double *f,
+                                       const double *xdot, const double *controller,
+                                       double *out) {
+    int pa_failed = 0;
+    PA_FOR_CHUNKS(m, {
+        double *weights = pa_scratch(k + 3 * n);
+        if (!weights) {
+            pa_failed |= 1;
+            continue;
+        }
+        double *basis = weights + k;
+        for (int64_t p = PA_FIRST(c); p < PA_LAST(c, m); p++) {
+            pa_damping_force(gamma + p * k, normal + p * k * n, k, f + p * n, xdot + p * n,
+                             controller, weights, basis, out + p * n, n);
+        }
+        free(weights);
+    });
+    return pa_failed ? PA_NO_MEMORY : -1;
+}
+
+/* Damping matrices D (eq:damping_summation) on precomputed geometry: out (M, 1, N, N). */
+static int64_t pa_damping_matrices(int64_t m, int64_t n, int64_t k, const double *gamma,
+                                   const double *normal, const double *f, const double *xdot,
+                                   const double *params, double *out) {
+    int pa_failed = 0;
+    PA_FOR_CHUNKS(m, {
+        double *weights = pa_scratch(k + 3 * n);
+        if (!weights) {
+            pa_failed |= 1;
+            continue;
+        }
+        double *basis = weights + k;
+        for (int64_t p = PA_FIRST(c); p < PA_LAST(c, m); p++) {
+            pa_damping r = pa_damping_coefficients(gamma + p * k, normal + p * k * n, k,
+                                                   f + p * n, xdot + p * n, params, weights,
+                                                   basis, n);
+            pa_assemble(r.a, r.b, r.c, r.d, basis, out + p * n * n, n);
+        }
+        free(weights);
+    });
+    return pa_failed ? PA_NO_MEMORY : -1;
+}
+
+/* Intermediate terms: matrices (M, 3, N, N) = D_f, D_o, D; vectors (M, 3, N) = n, q_f,
+ * q_1; scalars (M, 6) = w, w_p, Gamma, |n|, S_1, s_c'. */
+static int64_t pa_diagnostics(int64_t m, int64_t n, int64_t k, const double *gamma,
+                              const double *normal, const double *f, const double *xdot,
+                              const double *params, double *matrices, double *vectors,
+                              double *scalars) {
+    int pa_failed = 0;
+    PA_FOR_CHUNKS(m, {
+        double *weights = pa_scratch(k + 3 * n);
+        if (!weights) {
+            pa_failed |= 1;
+            continue;
+        }
+        double *basis = weights + k;
+        const double *q_f = basis + PA_QF * n;
+        const double *q_1 = basis + PA_Q1 * n;
+        for (int64_t p = PA_FIRST(c); p < PA_LAST(c, m); p++) {
+            pa_damping r = pa_damping_coefficients(gamma + p * k, normal + p * k * n, k,
+                                                   f + p * n, xdot + p * n, params, weights,
+                                                   basis, n);
+            double s_o = params[PA_S_OBSTACLE];
+            double s_f = params[PA_S_FOLLOW];
+            double p_abs = 0.0;
+            for (int64_t i = 0; i < n; i++) p_abs += q_1[i] * q_f[i];
+            p_abs = fabs(p_abs);
+            double *mat = matrices + p * 3 * n * n;
+            pa_assemble(r.w_p * s_o + (1.0 - r.w_p) * r.s_cb, (1.0 - r.w_p) * (s_f - r.s_cb),
+                        0.0, 0.0, basis, mat, n);
+            pa_assemble(r.s_cb, 0.0, r.s_1 - r.s_cb, (s_f - r.s_cb) / (1.0 + p_abs), basis,
+                        mat + n * n, n);
+            pa_assemble(r.a, r.b, r.c, r.d, basis, mat + 2 * n * n, n);
+            double *vec = vectors + p * 3 * n;
+            for (int64_t i = 0; i < n; i++) {
+                vec[i] = r.n_norm * q_1[i];
+                vec[n + i] = q_f[i];
+                vec[2 * n + i] = q_1[i];
+            }
+            double *sc = scalars + p * 6;
+            sc[0] = r.w;
+            sc[1] = r.w_p;
+            sc[2] = r.gamma_min;
+            sc[3] = r.n_norm;
+            sc[4] = r.s_1;
+            sc[5] = r.s_cb;
+        }
+        free(weights);
+    });
+    return pa_failed ? PA_NO_MEMORY : -1;
+}
+
+/* pa_integrate_point for every agent; with `check`, returns the index (0 x, 1 xdot,
+ * 2 force) of an input with bad values, else -1. */
+static int64_t pa_integrate(int64_t m, int64_t n, const double *x, const double *xdot,
+                            const double *force, const double *inverse_mass, double dt,
+                            int64_t scheme, int check, double *x_out, double *xdot_out) {
+    if (check) {
+        int64_t bad = pa_first_bad_state(x, xdot, force, m * n);
+        if (bad >= 0) return bad;
+    }
+    int pa_failed = 0;
+    PA_FOR_CHUNKS(m, {
+        for (int64_t p = PA_FIRST(c); p < PA_LAST(c, m); p++) {
+            pa_integrate_point(x + p * n, xdot + p * n, force + p * n, inverse_mass, dt, scheme,
+                               x_out + p * n, xdot_out + p * n, n);
+        }
+    });
+    return pa_failed ? PA_NO_MEMORY : -1;
+}
+
+/* One chunk of the closed-loop step for N = n; returns 1 if its scratch could not be
+ * allocated. Inlined twice below, into a function with the run-time dimension and into one
+ * with a literal 2, for which gcc folds every length-N loop and row offset (the paper's
+ * Monte-Carlo scenes are 2-D). The constant has to be in the function the parallel loop
+ * calls: a dimension passed into the OpenMP region would be a run-time value there. */
+PA_INLINE int pa_closed_loop_chunk(const pa_closed_loop *a, int64_t c, int64_t n) {
+    double *buffer = pa_scratch(pa_closed_loop_scratch_size(a->k, n));
+    if (!buffer) return 1;
+    pa_closed_loop_scratch s = pa_closed_loop_scratch_at(buffer, a->k, n);
+    for (int64_t p = PA_FIRST(c); p < PA_LAST(c, a->m); p++) pa_closed_loop_point(a, &s, p, n);
+    free(buffer);
+    return 0;
+}
+
+static int pa_closed_loop_chunk_any(const pa_closed_loop *a, int64_t c) {
+    return pa_closed_loop_chunk(a, c, a->n);
+}
+
+static int pa_closed_loop_chunk_2d(const pa_closed_loop *a, int64_t c) {
+    return pa_closed_loop_chunk(a, c, 2);
+}
+
+/* The closed-loop step of all agents (general dimension). */
+static int64_t pa_closed_loop_any(const pa_closed_loop *a) {
+    int pa_failed = 0;
+    PA_FOR_CHUNKS(a->m, { pa_failed |= pa_closed_loop_chunk_any(a, c); });
+    return pa_failed ? PA_NO_MEMORY : -1;
+}
+
+/* The closed-loop step of all agents, N = 2 (the caller checks a->n == 2). */
+static int64_t pa_closed_loop_2d(const pa_closed_loop *a) {
+    int pa_failed = 0;
+    PA_FOR_CHUNKS(a->m, { pa_failed |= pa_closed_loop_chunk_2d(a, c); });
+    return pa_failed ? PA_NO_MEMORY : -1;
+}
+
+#endif
