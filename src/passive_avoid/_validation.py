@@ -1,7 +1,7 @@
 """Input validation at the public boundary (never inside the numerical kernels).
 
 All array helpers return *behaved* float64 arrays (C-contiguous, aligned, writeable, native
-byte order) so that the JIT kernels see exactly one array type (one compilation), and raise
+byte order) so that the compiled kernels read exactly one array type, and raise
 the exceptions of :mod:`passive_avoid.exceptions` with the argument's name in the message.
 
 Accepted input (the policy every public entry point follows):
@@ -30,7 +30,7 @@ from typing import Any
 
 import numpy as np
 
-from ._jit import MAX_MAGNITUDE, first_bad
+from ._core import MAX_MAGNITUDE, first_bad
 from .exceptions import DTypeError, InvalidParameterError, NonFiniteError, ShapeError
 
 #: Largest supported space dimension N of obstacles (their packed rotation has N^2 entries).

@@ -13,7 +13,7 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from ._closed_loop_kernel import closed_loop_step
+from ._core import GIVEN, closed_loop_step
 from ._validation import (
     as_count,
     as_flag,
@@ -26,7 +26,6 @@ from ._validation import (
 )
 from .analysis.discrete import check_discrete_stability
 from .avoidance import ModulationAvoider, as_velocity_field
-from .avoidance._base_kernel import GIVEN
 from .avoidance.base import CompiledField
 from .control import DampingController, ObstacleAwareController
 from .exceptions import InvalidParameterError, ShapeError

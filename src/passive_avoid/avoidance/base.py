@@ -8,6 +8,7 @@ from typing import Any
 
 import numpy as np
 
+from .._core import CONSTANT, LINEAR, ROTATED, base_velocities
 from .._validation import (
     as_count,
     as_float_array,
@@ -20,7 +21,6 @@ from .._validation import (
     infer_dimension,
 )
 from ..exceptions import InvalidParameterError, ShapeError
-from ._base_kernel import CONSTANT, LINEAR, ROTATED, base_velocities
 
 
 class VelocityField(ABC):

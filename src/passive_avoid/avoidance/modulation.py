@@ -6,12 +6,11 @@ from typing import Any
 
 import numpy as np
 
+from .._core import GIVEN, avoid, modulate
 from .._strict import ValidationPolicy
 from .._validation import as_flag, as_points, as_rows, behaved, check_finite, flat, restore
 from ..exceptions import ShapeError
 from ..obstacles import ObstacleGeometry, ObstacleSet
-from ._base_kernel import GIVEN
-from ._modulation_kernel import avoid, modulate
 from .base import CompiledField, VelocityField, as_velocity_field
 
 _NO_PARAMETERS = np.zeros(1)

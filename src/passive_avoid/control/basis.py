@@ -1,8 +1,8 @@
 """Orthonormal bases ``Q`` of the damping design (eq:damping_matrix, eq:first_obstacle_basis).
 
-The controllers never need these bases (see :mod:`._damping_kernel`): ``D`` is assembled
-from projectors, so it cannot depend on the arbitrary part of a completion. This module
-builds the bases explicitly for plots, diagnostics and tests.
+The controllers never need these bases (see ``damping.h`` in :mod:`passive_avoid._core`):
+``D`` is assembled from projectors, so it cannot depend on the arbitrary part of a
+completion. This module builds the bases explicitly for plots, diagnostics and tests.
 """
 
 from __future__ import annotations

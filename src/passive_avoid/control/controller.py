@@ -8,6 +8,7 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
+from .. import _core as kernel
 from .._strict import ValidationPolicy
 from .._validation import (
     as_flag,
@@ -23,7 +24,6 @@ from .._validation import (
 )
 from ..exceptions import InvalidParameterError, ShapeError
 from ..obstacles import ObstacleGeometry
-from . import _damping_kernel as kernel
 
 _STATE_NAMES = ("x", "xdot", "f")
 

@@ -6,112 +6,23 @@ from typing import Any, Literal
 
 import numpy as np
 
-from .._jit import jit
+from .._core import CUBOID
+from .._core import box_signed_distance as _box_signed_distance
 from .._validation import as_vector
 from ..exceptions import InvalidGeometryError, InvalidParameterError
-from ._geometry import LOCAL, OFFSET, POINT, WORK_ROWS, G, U
 from .obstacle import Obstacle, check_lengths
-
-CUBOID = 1
-_NEWTON_STEPS = 60
-
-
-@jit
-def rounded_box_distance(work, source, params, k, shape_at):
-    """Exact signed Euclidean distance from ``work[source]`` to the rounded box.
-
-    ``params[k, shape_at:]`` holds the core half lengths ``h`` (N) and the rounding
-    radius. Writes ``work[OFFSET] = p - clamp(p, -h, h)``, the vector from the nearest
-    core-box point to ``p``.
-    """
-    n = work.shape[1]
-    radius = params[k, shape_at + n]
-    outside = 0.0
-    inside = -np.inf
-    for i in range(n):
-        p = work[source, i]
-        excess = abs(p) - params[k, shape_at + i]
-        if excess > 0.0:
-            work[OFFSET, i] = excess if p >= 0.0 else -excess
-            outside += excess * excess
-        else:
-            work[OFFSET, i] = 0.0
-        inside = max(inside, excess)
-    if outside > 0.0:
-        return np.sqrt(outside) - radius
-    return inside - radius
-
-
-@jit
-def rounded_box_gradient(work, source, params, k, shape_at):
-    """Unit gradient of :func:`rounded_box_distance` at ``work[source]`` -> ``work[G]``.
-
-    Uses ``work[OFFSET]`` from that call; on the core box (zero offset) the face normal
-    of the axis with the largest excess.
-    """
-    n = work.shape[1]
-    norm2 = 0.0
-    for i in range(n):
-        norm2 += work[OFFSET, i] * work[OFFSET, i]
-    if norm2 > 0.0:
-        scale = 1.0 / np.sqrt(norm2)
-        for i in range(n):
-            work[G, i] = work[OFFSET, i] * scale
-        return
-    best = 0
-    best_excess = -np.inf
-    for i in range(n):
-        work[G, i] = 0.0
-        excess = abs(work[source, i]) - params[k, shape_at + i]
-        if excess > best_excess:
-            best, best_excess = i, excess
-    work[G, best] = 1.0 if work[source, best] >= 0.0 else -1.0
-
-
-@jit
-def rounded_box_boundary(work, params, k, reference_at, shape_at):
-    """Ray from the reference point along ``u = work[U]`` to the rounded box; ``rho``.
-
-    Starts at the exit point of the box grown by the radius (slab method), which lies on
-    or outside the rounded box, then runs Newton steps on the signed distance along the
-    ray. That function is convex with a single root, so Newton converges monotonically
-    from the outside (typically in 2-4 steps). Writes the surface gradient into ``work[G]``.
-    """
-    n = work.shape[1]
-    radius = params[k, shape_at + n]
-    rho = np.inf
-    largest = 0.0
-    for i in range(n):
-        half = params[k, shape_at + i]
-        largest = max(largest, half)
-        u = work[U, i]
-        if u > 0.0:
-            rho = min(rho, (half + radius - params[k, reference_at + i]) / u)
-        elif u < 0.0:
-            rho = min(rho, (-half - radius - params[k, reference_at + i]) / u)
-    tolerance = 1e-14 * (radius + largest)
-    for _ in range(_NEWTON_STEPS):
-        for i in range(n):
-            work[POINT, i] = params[k, reference_at + i] + rho * work[U, i]
-        signed = rounded_box_distance(work, POINT, params, k, shape_at)
-        if signed <= tolerance:
-            break
-        rounded_box_gradient(work, POINT, params, k, shape_at)
-        slope = 0.0
-        for i in range(n):
-            slope += work[G, i] * work[U, i]
-        rho -= signed / slope
-    rounded_box_gradient(work, POINT, params, k, shape_at)
-    return rho
 
 
 def box_signed_distance(point: np.ndarray, half_lengths: np.ndarray, radius: float) -> float:
-    """:func:`rounded_box_distance` of one point (Python entry, for validation)."""
-    n = point.shape[0]
-    work = np.zeros((WORK_ROWS, n))
-    work[LOCAL] = point
+    """Exact signed Euclidean distance from ``point`` to the box of core half lengths
+    ``half_lengths`` grown by ``radius`` (the geometry kernel's box distance, for
+    validation)."""
     return float(
-        rounded_box_distance(work, LOCAL, np.concatenate([half_lengths, [radius]])[None], 0, 0)
+        _box_signed_distance(
+            np.ascontiguousarray(point, dtype=np.float64),
+            np.ascontiguousarray(half_lengths, dtype=np.float64),
+            float(radius),
+        )
     )
 
 

@@ -6,40 +6,10 @@ from typing import Any
 
 import numpy as np
 
-from .._jit import jit
+from .._core import ELLIPSOID
 from .._validation import as_vector
 from ..exceptions import InvalidGeometryError
-from ._geometry import G, U
 from .obstacle import Obstacle, check_lengths
-
-ELLIPSOID = 0
-
-
-@jit
-def ellipsoid_boundary(work, params, k, reference_at, axes_at):
-    """Ray from the reference point along ``u = work[U]`` to ``sum (p_i / a_i)^2 = 1``.
-
-    ``params[k, reference_at:]`` holds the reference point and ``params[k, axes_at:]`` the
-    (inflated) semi-axes. Solves the quadratic for the positive root (stable form) and
-    writes the surface gradient ``p / a^2`` at the boundary point into ``work[G]``.
-    Returns ``rho``.
-    """
-    n = work.shape[1]
-    a = 0.0
-    b = 0.0
-    c = -1.0
-    for i in range(n):
-        ui = work[U, i] / params[k, axes_at + i]
-        ri = params[k, reference_at + i] / params[k, axes_at + i]
-        a += ui * ui
-        b += 2.0 * ri * ui
-        c += ri * ri
-    root = np.sqrt(max(b * b - 4.0 * a * c, 0.0))
-    rho = -2.0 * c / (b + root) if b > 0.0 else (root - b) / (2.0 * a)
-    for i in range(n):
-        axis = params[k, axes_at + i]
-        work[G, i] = (params[k, reference_at + i] + rho * work[U, i]) / (axis * axis)
-    return rho
 
 
 class Ellipsoid(Obstacle):

@@ -63,7 +63,7 @@ class Obstacle(ABC):
             (world frame), about ``center``.
     """
 
-    #: Shape code used by the geometry kernel (``passive_avoid.obstacles._kernel``).
+    #: Shape code used by the geometry kernel (``shapes.h`` in :mod:`passive_avoid._core`).
     kind: ClassVar[int]
 
     def __init__(

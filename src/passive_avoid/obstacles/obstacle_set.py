@@ -8,7 +8,7 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from .._jit import MAX_MAGNITUDE
+from .._core import MAX_MAGNITUDE, evaluate_obstacles, layout, obstacle_velocities
 from .._validation import (
     MAX_DIMENSION,
     as_count,
@@ -22,8 +22,6 @@ from .._validation import (
     flat,
 )
 from ..exceptions import InvalidParameterError, NonFiniteError, ShapeError
-from ._kernel import evaluate_obstacles, obstacle_velocities
-from ._layout import layout
 from .obstacle import Obstacle
 from .rotation import rotation_matrix
 

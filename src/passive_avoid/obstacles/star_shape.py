@@ -6,36 +6,13 @@ from typing import Any
 
 import numpy as np
 
-from .._jit import jit
+from .._core import STAR
 from .._validation import as_count, as_scalar
 from ..exceptions import InvalidGeometryError, ShapeError
-from ._geometry import G, U
 from .obstacle import Obstacle, check_lengths
 
 #: Most lobes a star shape may have (keeps ``rho'(theta) ~ amplitude n_lobes`` finite).
 MAX_LOBES = 10_000
-
-STAR = 2
-
-
-@jit
-def star_boundary(work, params, k, shape_at):
-    """``rho(theta) = radius + amplitude cos(lobes theta) + margin`` along ``work[U]``.
-
-    ``params[k, shape_at:] = (radius + margin, amplitude, lobes)``. The implicit surface
-    ``|p| - rho(theta(p)) = 0`` has gradient ``u - (rho'(theta) / rho) e_theta``, written
-    into ``work[G]``. Returns ``rho``.
-    """
-    u0 = work[U, 0]
-    u1 = work[U, 1]
-    theta = np.arctan2(u1, u0)
-    amplitude = params[k, shape_at + 1]
-    lobes = params[k, shape_at + 2]
-    rho = params[k, shape_at] + amplitude * np.cos(lobes * theta)
-    slope = -amplitude * lobes * np.sin(lobes * theta) / rho
-    work[G, 0] = u0 + slope * u1
-    work[G, 1] = u1 - slope * u0
-    return rho
 
 
 class StarShape(Obstacle):

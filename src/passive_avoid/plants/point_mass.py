@@ -6,6 +6,7 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
+from .._core import EULER, SEMI_IMPLICIT, TRAPEZOID, integrate
 from .._validation import (
     as_float_array,
     as_points,
@@ -17,7 +18,6 @@ from .._validation import (
 )
 from ..analysis.discrete import smallest_mass
 from ..exceptions import InvalidParameterError, ShapeError
-from ._point_mass_kernel import EULER, SEMI_IMPLICIT, TRAPEZOID, integrate
 
 
 class PlantState(NamedTuple):
@@ -29,7 +29,7 @@ class PlantState(NamedTuple):
 
 _STATE_NAMES = ("x", "xdot", "force")
 
-#: Position/velocity update rules by name (see :func:`._point_mass_kernel.integrate`).
+#: Position/velocity update rules by name (see ``point_mass.h`` in :mod:`passive_avoid._core`).
 INTEGRATORS: dict[str, int] = {
     "euler": EULER,
     "semi-implicit": SEMI_IMPLICIT,
@@ -107,7 +107,6 @@ class PointMass:
         if inverse is None:
             inverse = self._inverse(dim)
         x_out, v_out = np.empty_like(xs), np.empty_like(vs)
-        check = True if check else False  # a Python bool: one compiled signature
         bad = integrate(xs.shape[0], xs, vs, fs, inverse, self.dt, self._scheme, check, x_out,
                         v_out)  # fmt: skip
         if bad >= 0:

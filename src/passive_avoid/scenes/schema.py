@@ -18,7 +18,7 @@ from typing import Any
 import numpy as np
 
 from .. import avoidance, control, obstacles, plants
-from .._jit import MAX_MAGNITUDE
+from .._core import MAX_MAGNITUDE
 from ..exceptions import InvalidInputError
 from ._toml import dumps
 
