@@ -4,15 +4,29 @@
 
 Each batch kernel takes the batch size first (kept from the original call signatures;
 the kernels read the sizes from the arrays) and then C-contiguous float64 arrays (int64
-for the obstacle kinds). Inputs are ``const`` views, so read-only arrays are accepted.
-Shapes are checked (a mismatch raises ``ValueError``: a bug in the caller, never bad
-user input); values are not, except by the kernels' own NaN/inf scan, whose result is the
-return value. The C code runs without the GIL.
+for the obstacle kinds), outputs written in place. Inputs may be read-only. Dtype,
+number of dimensions, C-contiguity, writability of the outputs and every shape are
+checked (a mismatch raises ``ValueError``, ``BufferError`` or ``TypeError``: a bug in the
+caller, never bad user input, which the public API rejects before); values are not,
+except by the kernels' own NaN/inf scan, whose result is the return value. The C code
+runs without the GIL.
+
+The arrays are taken through the buffer protocol directly (``PyObject_GetBuffer`` with
+``PyBUF_C_CONTIGUOUS``), not as typed memoryviews: a typed memoryview argument costs
+~0.28 us (it builds a Cython memoryview object), the plain buffer ~0.08 us, measured on
+the 2-core VM; a control step passes ~19 arrays, so that is ~5 us against ~1.5 us of a
+10 us budget. The checks are the same.
 """
 
+from cpython.buffer cimport (
+    PyBUF_C_CONTIGUOUS,
+    PyBUF_FORMAT,
+    PyBUF_WRITABLE,
+    PyBuffer_Release,
+    PyObject_GetBuffer,
+)
 from libc.stdint cimport int64_t
-
-import numpy as np
+from libc.stdlib cimport free, malloc
 
 cdef extern from "kernels.h" nogil:
     double PA_MAX_MAGNITUDE
@@ -129,37 +143,79 @@ MAX_FORCE = PA_MAX_FORCE
 N_PARAMETERS = PA_N_PARAMETERS
 
 
-# ---- pointers into views; NULL for an empty view (never index an empty one) ----------
+# ---- arrays through the buffer protocol ------------------------------------------------
 
-cdef inline const double *in1(const double[::1] a) noexcept:
-    return &a[0] if a.shape[0] > 0 else NULL
+cdef enum:
+    MAX_ARRAYS = 32
 
-cdef inline const double *in2(const double[:, ::1] a) noexcept:
-    return &a[0, 0] if a.shape[0] > 0 and a.shape[1] > 0 else NULL
-
-cdef inline const double *in3(const double[:, :, ::1] a) noexcept:
-    return &a[0, 0, 0] if a.shape[0] > 0 and a.shape[1] > 0 and a.shape[2] > 0 else NULL
-
-cdef inline const int64_t *ints(const int64_t[::1] a) noexcept:
-    return &a[0] if a.shape[0] > 0 else NULL
-
-cdef inline double *out1(double[::1] a) noexcept:
-    return &a[0] if a.shape[0] > 0 else NULL
-
-cdef inline double *out2(double[:, ::1] a) noexcept:
-    return &a[0, 0] if a.shape[0] > 0 and a.shape[1] > 0 else NULL
-
-cdef inline double *out3(double[:, :, ::1] a) noexcept:
-    return &a[0, 0, 0] if a.shape[0] > 0 and a.shape[1] > 0 and a.shape[2] > 0 else NULL
-
-cdef inline double *out4(double[:, :, :, ::1] a) noexcept:
-    if a.shape[0] > 0 and a.shape[1] > 0 and a.shape[2] > 0 and a.shape[3] > 0:
-        return &a[0, 0, 0, 0]
-    return NULL
+cdef struct Arrays:
+    int count
+    Py_buffer views[MAX_ARRAYS]
 
 
-cdef inline bint rows(const double[:, ::1] a, Py_ssize_t m, Py_ssize_t n) noexcept:
-    return a.shape[0] == m and a.shape[1] == n
+cdef inline bint _format_is(const char *fmt, char code) noexcept:
+    # native float64 'd' / int64 'l' or 'q', optionally with a native byte-order prefix
+    if fmt == NULL:
+        return False
+    if fmt[0] == b'@' or fmt[0] == b'=' or fmt[0] == b'<':
+        fmt += 1
+    if code == b'd':
+        return fmt[0] == b'd' and fmt[1] == 0
+    return (fmt[0] == b'l' or fmt[0] == b'q') and fmt[1] == 0
+
+
+cdef int take(Arrays *a, object array, int ndim, char code, bint writable,
+              str name) except -1:
+    """Acquire ``array`` as a C-contiguous buffer of ``ndim`` dimensions of float64
+    (``code`` 'd') or int64 ('q'); returns its slot in ``a``."""
+    cdef int flags = PyBUF_C_CONTIGUOUS | PyBUF_FORMAT
+    if writable:
+        flags |= PyBUF_WRITABLE
+    if a.count >= MAX_ARRAYS:
+        raise ValueError("passive_avoid._core: too many arrays")
+    PyObject_GetBuffer(array, &a.views[a.count], flags)
+    a.count += 1
+    cdef Py_buffer *view = &a.views[a.count - 1]
+    if view.ndim != ndim or view.itemsize != 8 or not _format_is(view.format, code):
+        kind = "float64" if code == b'd' else "int64"
+        raise ValueError(f"passive_avoid._core: {name}: expected a C-contiguous {ndim}-D "
+                         f"{kind} array")
+    return a.count - 1
+
+
+cdef inline void release(Arrays *a) noexcept:
+    cdef int i
+    for i in range(a.count):
+        PyBuffer_Release(&a.views[i])
+    a.count = 0
+
+
+cdef inline Py_ssize_t dim(Arrays *a, int slot, int axis) noexcept nogil:
+    return a.views[slot].shape[axis]
+
+
+cdef inline double *data(Arrays *a, int slot) noexcept nogil:
+    """The array's first value, or NULL for an empty array (never dereferenced then)."""
+    return <double *>a.views[slot].buf if a.views[slot].len > 0 else NULL
+
+
+cdef inline const int64_t *int_data(Arrays *a, int slot) noexcept nogil:
+    return <const int64_t *>a.views[slot].buf if a.views[slot].len > 0 else NULL
+
+
+cdef inline bint shaped(Arrays *a, int slot, Py_ssize_t d0, Py_ssize_t d1=-1,
+                        Py_ssize_t d2=-1, Py_ssize_t d3=-1) noexcept:
+    cdef Py_buffer *view = &a.views[slot]
+    cdef Py_ssize_t want[4]
+    want[0] = d0
+    want[1] = d1
+    want[2] = d2
+    want[3] = d3
+    cdef int axis
+    for axis in range(view.ndim):
+        if want[axis] >= 0 and view.shape[axis] != want[axis]:
+            return False
+    return True
 
 
 cdef inline int64_t done(int64_t status) except? -3:
@@ -168,15 +224,29 @@ cdef inline int64_t done(int64_t status) except? -3:
     return status
 
 
-cdef inline void need(bint condition, str what) except *:
+cdef inline int need(bint condition, str what) except -1:
     if not condition:
         raise ValueError(f"passive_avoid._core: inconsistent shapes ({what})")
+    return 0
 
 
-cdef inline void obstacles_fit(const int64_t[::1] kinds, const double[:, ::1] params,
-                               Py_ssize_t n) except *:
-    need(params.shape[0] == kinds.shape[0], "kinds and params")
-    need(kinds.shape[0] == 0 or params.shape[1] >= pa_layout_of(n).size, "params row")
+cdef inline int obstacles_fit(Arrays *a, int kinds, int params, Py_ssize_t n) except -1:
+    need(dim(a, params, 0) == dim(a, kinds, 0), "kinds and params")
+    need(dim(a, kinds, 0) == 0 or dim(a, params, 1) >= pa_layout_of(n).size, "params row")
+    return 0
+
+
+cdef inline int base_fits(int64_t kind, Arrays *a, int params, Py_ssize_t n) except -1:
+    cdef Py_ssize_t size = dim(a, params, 0)
+    if kind == PA_LINEAR:
+        need(size >= n + 2, "linear field parameters")
+    elif kind == PA_CONSTANT:
+        need(size >= n, "constant field parameters")
+    elif kind == PA_ROTATED:
+        need(n == 2 and size >= 9, "rotated field parameters")
+    else:
+        need(kind == PA_GIVEN, "base field kind")
+    return 0
 
 
 # ---- helpers --------------------------------------------------------------------------
@@ -188,291 +258,321 @@ def layout(int64_t n):
     return l.rotation, l.reference, l.shape, l.scaling, l.linear, l.angular, l.size
 
 
-def first_bad(const double[:, ::1] array):
-    """Flat index of the first entry of the 2-D ``array`` that is NaN, infinite or larger
-    than :data:`MAX_MAGNITUDE` in magnitude, or -1."""
-    cdef int64_t count = array.shape[0] * array.shape[1]
-    cdef const double *data = in2(array)
+def first_bad(array):
+    """Flat index of the first entry of the 2-D float64 ``array`` that is NaN, infinite or
+    larger than :data:`MAX_MAGNITUDE` in magnitude, or -1."""
+    cdef Arrays a
+    a.count = 0
     cdef int64_t bad
-    with nogil:
-        bad = pa_first_bad(data, count)
+    try:
+        take(&a, array, 2, b'd', False, "array")
+        with nogil:
+            bad = pa_first_bad(data(&a, 0), dim(&a, 0, 0) * dim(&a, 0, 1))
+    finally:
+        release(&a)
     return bad
 
 
-def box_signed_distance(const double[::1] point, const double[::1] half_lengths,
-                        double radius):
+def box_signed_distance(point, half_lengths, double radius):
     """Exact signed Euclidean distance from ``point`` to the box with core half lengths
     ``half_lengths`` grown by ``radius`` (the geometry kernel's box distance)."""
-    cdef Py_ssize_t n = point.shape[0]
-    need(n > 0 and half_lengths.shape[0] == n, "point and half_lengths")
-    cdef double[::1] shape = np.empty(n + 1)
-    cdef double[::1] work = np.zeros(PA_WORK_ROWS * n)
-    cdef Py_ssize_t i
-    for i in range(n):
-        shape[i] = half_lengths[i]
-    shape[n] = radius
-    return pa_rounded_box_distance(&work[0], &point[0], &shape[0], n)
+    cdef Arrays a
+    a.count = 0
+    cdef Py_ssize_t n, i
+    cdef double *shape
+    cdef double *work
+    cdef double result
+    try:
+        take(&a, point, 1, b'd', False, "point")
+        take(&a, half_lengths, 1, b'd', False, "half_lengths")
+        n = dim(&a, 0, 0)
+        need(n > 0 and dim(&a, 1, 0) == n, "point and half_lengths")
+        shape = <double *>malloc((n + 1 + PA_WORK_ROWS * n) * sizeof(double))
+        if shape == NULL:
+            raise MemoryError()
+        work = shape + n + 1
+        for i in range(n):
+            shape[i] = data(&a, 1)[i]
+        shape[n] = radius
+        result = pa_rounded_box_distance(work, data(&a, 0), shape, n)
+        free(shape)
+    finally:
+        release(&a)
+    return result
 
 
 # ---- batch kernels ----------------------------------------------------------------------
 
-def evaluate_obstacles(Py_ssize_t count, const double[:, ::1] points,
-                       const int64_t[::1] kinds, const double[:, ::1] params,
-                       double[:, ::1] gamma, double[:, :, ::1] normal,
-                       double[:, :, ::1] ref_dir, double[:, ::1] distance):
+def evaluate_obstacles(Py_ssize_t count, points, kinds, params, gamma, normal, ref_dir,
+                       distance):
     """Fill ``gamma (M, K)``, ``normal (M, K, N)``, ``ref_dir (M, K, N)``, ``distance``.
 
     Returns the index of the first non-finite coordinate of ``points``, or -1."""
-    cdef Py_ssize_t m = points.shape[0], n = points.shape[1], k = kinds.shape[0]
-    obstacles_fit(kinds, params, n)
-    need(gamma.shape[0] == m and gamma.shape[1] == k and distance.shape[0] == m
-         and distance.shape[1] == k, "gamma, distance")
-    need(normal.shape[0] == m and normal.shape[1] == k and normal.shape[2] == n
-         and ref_dir.shape[0] == m and ref_dir.shape[1] == k and ref_dir.shape[2] == n,
-         "normal, ref_dir")
+    cdef Arrays a
+    a.count = 0
     cdef int64_t status
-    cdef const double *pts = in2(points)
-    cdef const int64_t *kd = ints(kinds)
-    cdef const double *prm = in2(params)
-    cdef double *g = out2(gamma)
-    cdef double *nrm = out3(normal)
-    cdef double *ref = out3(ref_dir)
-    cdef double *dist = out2(distance)
-    with nogil:
-        status = pa_evaluate_obstacles(m, n, k, params.shape[1], pts, kd, prm, g, nrm, ref,
-                                       dist)
+    cdef Py_ssize_t m, n, k
+    try:
+        take(&a, points, 2, b'd', False, "points")
+        take(&a, kinds, 1, b'q', False, "kinds")
+        take(&a, params, 2, b'd', False, "params")
+        take(&a, gamma, 2, b'd', True, "gamma")
+        take(&a, normal, 3, b'd', True, "normal")
+        take(&a, ref_dir, 3, b'd', True, "ref_dir")
+        take(&a, distance, 2, b'd', True, "distance")
+        m, n, k = dim(&a, 0, 0), dim(&a, 0, 1), dim(&a, 1, 0)
+        obstacles_fit(&a, 1, 2, n)
+        need(shaped(&a, 3, m, k) and shaped(&a, 4, m, k, n) and shaped(&a, 5, m, k, n)
+             and shaped(&a, 6, m, k), "outputs")
+        with nogil:
+            status = pa_evaluate_obstacles(m, n, k, dim(&a, 2, 1), data(&a, 0),
+                                           int_data(&a, 1), data(&a, 2), data(&a, 3),
+                                           data(&a, 4), data(&a, 5), data(&a, 6))
+    finally:
+        release(&a)
     return done(status)
 
 
-def obstacle_velocities(Py_ssize_t count, const double[:, ::1] points,
-                        const double[:, ::1] params, double[:, :, ::1] out):
+def obstacle_velocities(Py_ssize_t count, points, params, out):
     """Body velocity of every obstacle at every point: ``out (M, K, N)``."""
-    cdef Py_ssize_t m = points.shape[0], n = points.shape[1], k = params.shape[0]
-    need(k == 0 or params.shape[1] >= pa_layout_of(n).size, "params row")
-    need(out.shape[0] == m and out.shape[1] == k and out.shape[2] == n, "out")
+    cdef Arrays a
+    a.count = 0
     cdef int64_t status
-    cdef const double *pts = in2(points)
-    cdef const double *prm = in2(params)
-    cdef double *o = out3(out)
-    with nogil:
-        status = pa_obstacle_velocities(m, n, k, params.shape[1], pts, prm, o)
+    cdef Py_ssize_t m, n, k
+    try:
+        take(&a, points, 2, b'd', False, "points")
+        take(&a, params, 2, b'd', False, "params")
+        take(&a, out, 3, b'd', True, "out")
+        m, n, k = dim(&a, 0, 0), dim(&a, 0, 1), dim(&a, 1, 0)
+        need(k == 0 or dim(&a, 1, 1) >= pa_layout_of(n).size, "params row")
+        need(shaped(&a, 2, m, k, n), "out")
+        with nogil:
+            status = pa_obstacle_velocities(m, n, k, dim(&a, 1, 1), data(&a, 0), data(&a, 1),
+                                            data(&a, 2))
+    finally:
+        release(&a)
     done(status)
 
 
-def base_velocities(Py_ssize_t count, int64_t kind, const double[::1] params,
-                    const double[:, ::1] points, bint check, double[:, ::1] out):
+def base_velocities(Py_ssize_t count, int64_t kind, params, points, bint check, out):
     """The compiled base field ``kind`` at every point; returns the first bad input index
     (when ``check``) or -1."""
-    cdef Py_ssize_t m = points.shape[0], n = points.shape[1]
-    need(out.shape[0] == m and out.shape[1] == n, "out")
-    _base_fits(kind, params, n)
+    cdef Arrays a
+    a.count = 0
     cdef int64_t status
-    cdef const double *prm = in1(params)
-    cdef const double *pts = in2(points)
-    cdef double *o = out2(out)
-    with nogil:
-        status = pa_base_velocities(m, n, kind, prm, pts, check, o)
+    cdef Py_ssize_t m, n
+    try:
+        take(&a, params, 1, b'd', False, "params")
+        take(&a, points, 2, b'd', False, "points")
+        take(&a, out, 2, b'd', True, "out")
+        m, n = dim(&a, 1, 0), dim(&a, 1, 1)
+        need(shaped(&a, 2, m, n), "out")
+        base_fits(kind, &a, 0, n)
+        with nogil:
+            status = pa_base_velocities(m, n, kind, data(&a, 0), data(&a, 1), check,
+                                        data(&a, 2))
+    finally:
+        release(&a)
     return done(status)
 
 
-cdef inline void _base_fits(int64_t kind, const double[::1] params, Py_ssize_t n) except *:
-    if kind == PA_LINEAR:
-        need(params.shape[0] >= n + 2, "linear field parameters")
-    elif kind == PA_CONSTANT:
-        need(params.shape[0] >= n, "constant field parameters")
-    elif kind == PA_ROTATED:
-        need(n == 2 and params.shape[0] >= 9, "rotated field parameters")
-    else:
-        need(kind == PA_GIVEN, "base field kind")
-
-
-def modulate(Py_ssize_t count, const double[:, ::1] gamma, const double[:, :, ::1] normal,
-             const double[:, :, ::1] ref_dir, const double[:, ::1] base,
-             const double[:, :, ::1] obstacle_velocity, bint tail_effect,
-             double[:, ::1] out):
+def modulate(Py_ssize_t count, gamma, normal, ref_dir, base, obstacle_velocity,
+             bint tail_effect, out):
     """Modulation on precomputed geometry ``(M, K)``, ``(M, K, N)``; velocities
     ``obstacle_velocity (M, K, N)`` or ``(M, 0, N)`` for static obstacles."""
-    cdef Py_ssize_t m = base.shape[0], n = base.shape[1], k = gamma.shape[1]
-    need(gamma.shape[0] == m and out.shape[0] == m and out.shape[1] == n, "gamma, out")
-    need(normal.shape[0] == m and normal.shape[1] == k and normal.shape[2] == n
-         and ref_dir.shape[0] == m and ref_dir.shape[1] == k and ref_dir.shape[2] == n,
-         "normal, ref_dir")
-    cdef bint moving = obstacle_velocity.shape[1] == k and k > 0
-    need(not moving or (obstacle_velocity.shape[0] == m and obstacle_velocity.shape[2] == n),
-         "obstacle_velocity")
+    cdef Arrays a
+    a.count = 0
     cdef int64_t status
-    cdef const double *g = in2(gamma)
-    cdef const double *nrm = in3(normal)
-    cdef const double *ref = in3(ref_dir)
-    cdef const double *b = in2(base)
-    cdef const double *vel = in3(obstacle_velocity) if moving else NULL
-    cdef double *o = out2(out)
-    with nogil:
-        status = pa_modulate(m, n, k, g, nrm, ref, b, vel, tail_effect, o)
+    cdef Py_ssize_t m, n, k
+    cdef bint moving
+    try:
+        take(&a, gamma, 2, b'd', False, "gamma")
+        take(&a, normal, 3, b'd', False, "normal")
+        take(&a, ref_dir, 3, b'd', False, "ref_dir")
+        take(&a, base, 2, b'd', False, "base")
+        take(&a, obstacle_velocity, 3, b'd', False, "obstacle_velocity")
+        take(&a, out, 2, b'd', True, "out")
+        m, n, k = dim(&a, 3, 0), dim(&a, 3, 1), dim(&a, 0, 1)
+        need(shaped(&a, 0, m, k) and shaped(&a, 1, m, k, n) and shaped(&a, 2, m, k, n)
+             and shaped(&a, 5, m, n), "geometry, out")
+        moving = dim(&a, 4, 1) == k and k > 0
+        need(not moving or shaped(&a, 4, m, k, n), "obstacle_velocity")
+        with nogil:
+            status = pa_modulate(m, n, k, data(&a, 0), data(&a, 1), data(&a, 2), data(&a, 3),
+                                 data(&a, 4) if moving else NULL, tail_effect, data(&a, 5))
+    finally:
+        release(&a)
     done(status)
 
 
-def avoid(Py_ssize_t count, const double[:, ::1] points, const int64_t[::1] kinds,
-          const double[:, ::1] params, bint moving, int64_t base_kind,
-          const double[::1] base_params, const double[:, ::1] base_given, bint tail_effect,
-          bint check, double[:, ::1] out):
+def avoid(Py_ssize_t count, points, kinds, params, bint moving, int64_t base_kind,
+          base_params, base_given, bint tail_effect, bint check, out):
     """Fused geometry + base field + modulation: the avoidance velocity at each point.
 
     ``base_kind`` selects a compiled base field or ``GIVEN`` (read the base velocities
     from ``base_given (M, N)``). Returns the first bad index (when ``check``) or -1."""
-    cdef Py_ssize_t m = points.shape[0], n = points.shape[1], k = kinds.shape[0]
-    obstacles_fit(kinds, params, n)
-    need(out.shape[0] == m and out.shape[1] == n, "out")
-    _base_fits(base_kind, base_params, n)
-    need(base_kind != PA_GIVEN or (base_given.shape[0] == m and base_given.shape[1] == n),
-         "base_given")
+    cdef Arrays a
+    a.count = 0
     cdef int64_t status
-    cdef const double *pts = in2(points)
-    cdef const int64_t *kd = ints(kinds)
-    cdef const double *prm = in2(params)
-    cdef const double *bp = in1(base_params)
-    cdef const double *given = in2(base_given)
-    cdef double *o = out2(out)
-    with nogil:
-        status = pa_avoid(m, n, k, params.shape[1], pts, kd, prm, moving, base_kind, bp,
-                          given, tail_effect, check, o)
+    cdef Py_ssize_t m, n, k
+    try:
+        take(&a, points, 2, b'd', False, "points")
+        take(&a, kinds, 1, b'q', False, "kinds")
+        take(&a, params, 2, b'd', False, "params")
+        take(&a, base_params, 1, b'd', False, "base_params")
+        take(&a, base_given, 2, b'd', False, "base_given")
+        take(&a, out, 2, b'd', True, "out")
+        m, n, k = dim(&a, 0, 0), dim(&a, 0, 1), dim(&a, 1, 0)
+        obstacles_fit(&a, 1, 2, n)
+        base_fits(base_kind, &a, 3, n)
+        need(base_kind != PA_GIVEN or shaped(&a, 4, m, n), "base_given")
+        need(shaped(&a, 5, m, n), "out")
+        with nogil:
+            status = pa_avoid(m, n, k, dim(&a, 2, 1), data(&a, 0), int_data(&a, 1),
+                              data(&a, 2), moving, base_kind, data(&a, 3), data(&a, 4),
+                              tail_effect, check, data(&a, 5))
+    finally:
+        release(&a)
     return done(status)
 
 
-def forces(Py_ssize_t count, const double[:, ::1] points, const double[:, ::1] xdot,
-           const double[:, ::1] f, const int64_t[::1] kinds, const double[:, ::1] params,
-           const double[::1] controller, bint check, double[:, ::1] out):
+def forces(Py_ssize_t count, points, xdot, f, kinds, params, controller, bint check, out):
     """Fused geometry + damping design + force (eq:control_command) at each state.
 
     Returns the index (0 ``x``, 1 ``xdot``, 2 ``f``) of an input with non-finite values
     when ``check`` is set, else -1."""
-    cdef Py_ssize_t m = f.shape[0], n = f.shape[1], k = kinds.shape[0]
-    obstacles_fit(kinds, params, n)
-    need(points.shape[0] == m and points.shape[1] == n and xdot.shape[0] == m
-         and xdot.shape[1] == n and out.shape[0] == m and out.shape[1] == n, "states")
-    need(controller.shape[0] >= PA_N_PARAMETERS, "controller parameters")
+    cdef Arrays a
+    a.count = 0
     cdef int64_t status
-    cdef const double *pts = in2(points)
-    cdef const double *v = in2(xdot)
-    cdef const double *fs = in2(f)
-    cdef const int64_t *kd = ints(kinds)
-    cdef const double *prm = in2(params)
-    cdef const double *ctl = in1(controller)
-    cdef double *o = out2(out)
-    with nogil:
-        status = pa_forces(m, n, k, params.shape[1], pts, v, fs, kd, prm, ctl, check, o)
+    cdef Py_ssize_t m, n, k
+    try:
+        take(&a, points, 2, b'd', False, "points")
+        take(&a, xdot, 2, b'd', False, "xdot")
+        take(&a, f, 2, b'd', False, "f")
+        take(&a, kinds, 1, b'q', False, "kinds")
+        take(&a, params, 2, b'd', False, "params")
+        take(&a, controller, 1, b'd', False, "controller")
+        take(&a, out, 2, b'd', True, "out")
+        m, n, k = dim(&a, 2, 0), dim(&a, 2, 1), dim(&a, 3, 0)
+        obstacles_fit(&a, 3, 4, n)
+        need(shaped(&a, 0, m, n) and shaped(&a, 1, m, n) and shaped(&a, 6, m, n), "states")
+        need(dim(&a, 5, 0) >= PA_N_PARAMETERS, "controller parameters")
+        with nogil:
+            status = pa_forces(m, n, k, dim(&a, 4, 1), data(&a, 0), data(&a, 1), data(&a, 2),
+                               int_data(&a, 3), data(&a, 4), data(&a, 5), check, data(&a, 6))
+    finally:
+        release(&a)
     return done(status)
 
 
-cdef inline void _states_fit(const double[:, ::1] gamma, const double[:, :, ::1] normal,
-                             const double[:, ::1] f, const double[:, ::1] xdot,
-                             const double[::1] params) except *:
-    cdef Py_ssize_t m = f.shape[0], n = f.shape[1], k = gamma.shape[1]
-    need(gamma.shape[0] == m and xdot.shape[0] == m and xdot.shape[1] == n, "states")
-    need(normal.shape[0] == m and normal.shape[1] == k and normal.shape[2] == n, "normal")
-    need(params.shape[0] >= PA_N_PARAMETERS, "controller parameters")
+cdef int take_states(Arrays *a, gamma, normal, f, xdot, params) except -1:
+    """Slots 0-4: gamma (M, K), normal (M, K, N), f, xdot (M, N), controller parameters."""
+    take(a, gamma, 2, b'd', False, "gamma")
+    take(a, normal, 3, b'd', False, "normal")
+    take(a, f, 2, b'd', False, "f")
+    take(a, xdot, 2, b'd', False, "xdot")
+    take(a, params, 1, b'd', False, "params")
+    cdef Py_ssize_t m = dim(a, 2, 0), n = dim(a, 2, 1), k = dim(a, 0, 1)
+    need(shaped(a, 0, m, k) and shaped(a, 1, m, k, n) and shaped(a, 3, m, n), "states")
+    need(dim(a, 4, 0) >= PA_N_PARAMETERS, "controller parameters")
+    return 0
 
 
-def forces_from_geometry(Py_ssize_t count, const double[:, ::1] gamma,
-                         const double[:, :, ::1] normal, const double[:, ::1] f,
-                         const double[:, ::1] xdot, const double[::1] controller,
-                         double[:, ::1] out):
+def forces_from_geometry(Py_ssize_t count, gamma, normal, f, xdot, controller, out):
     """The control force on precomputed geometry ``gamma (M, K)``, ``normal (M, K, N)``."""
-    _states_fit(gamma, normal, f, xdot, controller)
-    cdef Py_ssize_t m = f.shape[0], n = f.shape[1], k = gamma.shape[1]
-    need(out.shape[0] == m and out.shape[1] == n, "out")
+    cdef Arrays a
+    a.count = 0
     cdef int64_t status
-    cdef const double *g = in2(gamma)
-    cdef const double *nrm = in3(normal)
-    cdef const double *fs = in2(f)
-    cdef const double *v = in2(xdot)
-    cdef const double *ctl = in1(controller)
-    cdef double *o = out2(out)
-    with nogil:
-        status = pa_forces_from_geometry(m, n, k, g, nrm, fs, v, ctl, o)
+    cdef Py_ssize_t m, n, k
+    try:
+        take_states(&a, gamma, normal, f, xdot, controller)
+        take(&a, out, 2, b'd', True, "out")
+        m, n, k = dim(&a, 2, 0), dim(&a, 2, 1), dim(&a, 0, 1)
+        need(shaped(&a, 5, m, n), "out")
+        with nogil:
+            status = pa_forces_from_geometry(m, n, k, data(&a, 0), data(&a, 1), data(&a, 2),
+                                             data(&a, 3), data(&a, 4), data(&a, 5))
+    finally:
+        release(&a)
     done(status)
 
 
-def damping_matrices(Py_ssize_t count, const double[:, ::1] gamma,
-                     const double[:, :, ::1] normal, const double[:, ::1] f,
-                     const double[:, ::1] xdot, const double[::1] params,
-                     double[:, :, :, ::1] out):
+def damping_matrices(Py_ssize_t count, gamma, normal, f, xdot, params, out):
     """Batch of damping matrices ``D``: ``out (M, 1, N, N)``."""
-    _states_fit(gamma, normal, f, xdot, params)
-    cdef Py_ssize_t m = f.shape[0], n = f.shape[1], k = gamma.shape[1]
-    need(out.shape[0] == m and out.shape[1] == 1 and out.shape[2] == n and out.shape[3] == n,
-         "out")
+    cdef Arrays a
+    a.count = 0
     cdef int64_t status
-    cdef const double *g = in2(gamma)
-    cdef const double *nrm = in3(normal)
-    cdef const double *fs = in2(f)
-    cdef const double *v = in2(xdot)
-    cdef const double *prm = in1(params)
-    cdef double *o = out4(out)
-    with nogil:
-        status = pa_damping_matrices(m, n, k, g, nrm, fs, v, prm, o)
+    cdef Py_ssize_t m, n, k
+    try:
+        take_states(&a, gamma, normal, f, xdot, params)
+        take(&a, out, 4, b'd', True, "out")
+        m, n, k = dim(&a, 2, 0), dim(&a, 2, 1), dim(&a, 0, 1)
+        need(shaped(&a, 5, m, 1, n, n), "out")
+        with nogil:
+            status = pa_damping_matrices(m, n, k, data(&a, 0), data(&a, 1), data(&a, 2),
+                                         data(&a, 3), data(&a, 4), data(&a, 5))
+    finally:
+        release(&a)
     done(status)
 
 
-def diagnostics(Py_ssize_t count, const double[:, ::1] gamma, const double[:, :, ::1] normal,
-                const double[:, ::1] f, const double[:, ::1] xdot, const double[::1] params,
-                double[:, :, :, ::1] matrices, double[:, :, ::1] vectors,
-                double[:, ::1] scalars):
+def diagnostics(Py_ssize_t count, gamma, normal, f, xdot, params, matrices, vectors,
+                scalars):
     """Intermediate terms: ``matrices (M, 3, N, N)`` = ``D_f, D_o, D``; ``vectors
     (M, 3, N)`` = ``n, q_f, q_1``; ``scalars (M, 6)`` = ``w, w_p, Gamma, |n|, S_1, s_c'``."""
-    _states_fit(gamma, normal, f, xdot, params)
-    cdef Py_ssize_t m = f.shape[0], n = f.shape[1], k = gamma.shape[1]
-    need(matrices.shape[0] == m and matrices.shape[1] == 3 and matrices.shape[2] == n
-         and matrices.shape[3] == n, "matrices")
-    need(vectors.shape[0] == m and vectors.shape[1] == 3 and vectors.shape[2] == n, "vectors")
-    need(scalars.shape[0] == m and scalars.shape[1] == 6, "scalars")
+    cdef Arrays a
+    a.count = 0
     cdef int64_t status
-    cdef const double *g = in2(gamma)
-    cdef const double *nrm = in3(normal)
-    cdef const double *fs = in2(f)
-    cdef const double *v = in2(xdot)
-    cdef const double *prm = in1(params)
-    cdef double *mat = out4(matrices)
-    cdef double *vec = out3(vectors)
-    cdef double *sc = out2(scalars)
-    with nogil:
-        status = pa_diagnostics(m, n, k, g, nrm, fs, v, prm, mat, vec, sc)
+    cdef Py_ssize_t m, n, k
+    try:
+        take_states(&a, gamma, normal, f, xdot, params)
+        take(&a, matrices, 4, b'd', True, "matrices")
+        take(&a, vectors, 3, b'd', True, "vectors")
+        take(&a, scalars, 2, b'd', True, "scalars")
+        m, n, k = dim(&a, 2, 0), dim(&a, 2, 1), dim(&a, 0, 1)
+        need(shaped(&a, 5, m, 3, n, n) and shaped(&a, 6, m, 3, n) and shaped(&a, 7, m, 6),
+             "outputs")
+        with nogil:
+            status = pa_diagnostics(m, n, k, data(&a, 0), data(&a, 1), data(&a, 2),
+                                    data(&a, 3), data(&a, 4), data(&a, 5), data(&a, 6),
+                                    data(&a, 7))
+    finally:
+        release(&a)
     done(status)
 
 
-def integrate(Py_ssize_t count, const double[:, ::1] x, const double[:, ::1] xdot,
-              const double[:, ::1] force, const double[:, ::1] inverse_mass, double dt,
-              int64_t scheme, bint check, double[:, ::1] x_out, double[:, ::1] xdot_out):
+def integrate(Py_ssize_t count, x, xdot, force, inverse_mass, double dt, int64_t scheme,
+              bint check, x_out, xdot_out):
     """One plant step for every agent; returns the index (0 ``x``, 1 ``xdot``, 2 ``force``)
     of a non-finite input when ``check`` is set, or -1."""
-    cdef Py_ssize_t m = x.shape[0], n = x.shape[1]
-    need(xdot.shape[0] == m and xdot.shape[1] == n and force.shape[0] == m
-         and force.shape[1] == n and x_out.shape[0] == m and x_out.shape[1] == n
-         and xdot_out.shape[0] == m and xdot_out.shape[1] == n, "states")
-    need(inverse_mass.shape[0] == n and inverse_mass.shape[1] == n, "inverse_mass")
+    cdef Arrays a
+    a.count = 0
     cdef int64_t status
-    cdef const double *xs = in2(x)
-    cdef const double *vs = in2(xdot)
-    cdef const double *fs = in2(force)
-    cdef const double *inv = in2(inverse_mass)
-    cdef double *xo = out2(x_out)
-    cdef double *vo = out2(xdot_out)
-    with nogil:
-        status = pa_integrate(m, n, xs, vs, fs, inv, dt, scheme, check, xo, vo)
+    cdef Py_ssize_t m, n
+    try:
+        take(&a, x, 2, b'd', False, "x")
+        take(&a, xdot, 2, b'd', False, "xdot")
+        take(&a, force, 2, b'd', False, "force")
+        take(&a, inverse_mass, 2, b'd', False, "inverse_mass")
+        take(&a, x_out, 2, b'd', True, "x_out")
+        take(&a, xdot_out, 2, b'd', True, "xdot_out")
+        m, n = dim(&a, 0, 0), dim(&a, 0, 1)
+        need(shaped(&a, 1, m, n) and shaped(&a, 2, m, n) and shaped(&a, 4, m, n)
+             and shaped(&a, 5, m, n), "states")
+        need(shaped(&a, 3, n, n), "inverse_mass")
+        with nogil:
+            status = pa_integrate(m, n, data(&a, 0), data(&a, 1), data(&a, 2), data(&a, 3), dt,
+                                  scheme, check, data(&a, 4), data(&a, 5))
+    finally:
+        release(&a)
     return done(status)
 
 
 def closed_loop_step(
-    Py_ssize_t count, const double[:, ::1] x, const double[:, ::1] xdot,
-    const double[:, ::1] seen, const int64_t[::1] kinds, const double[:, ::1] params,
-    bint modulate, bint aware, bint moving, int64_t base_kind, const double[::1] base_params,
-    const double[:, ::1] base_given, bint tail_effect, const double[::1] controller,
-    const double[:, ::1] impulse, const double[:, ::1] noise_v, const double[::1] sigma_v,
-    const double[:, ::1] noise_x, const double[::1] sigma_x,
-    const double[:, ::1] inverse_mass, double dt, int64_t scheme, double[:, ::1] desired,
-    double[:, ::1] force, double[:, ::1] total, double[::1] force_norm,
-    double[::1] gamma_min, double[::1] distance_min, double[:, ::1] x_out,
-    double[:, ::1] xdot_out, *, int dimension=0,
+    Py_ssize_t count, x, xdot, seen, kinds, params, bint modulate, bint aware, bint moving,
+    int64_t base_kind, base_params, base_given, bint tail_effect, controller, impulse,
+    noise_v, sigma_v, noise_x, sigma_x, inverse_mass, double dt, int64_t scheme, desired,
+    force, total, force_norm, gamma_min, distance_min, x_out, xdot_out, *, int dimension=0,
 ):
     """Advance every agent by one step; see :func:`passive_avoid.simulate` for the order.
 
@@ -487,64 +587,87 @@ def closed_loop_step(
     for it (constant loop lengths; ``ValueError`` if the states have another one); any
     other value (0: the default) the general kernel.
     """
-    cdef Py_ssize_t m = x.shape[0], n = x.shape[1], k = kinds.shape[0]
-    if dimension == 2 and n != 2:
-        raise ValueError("closed_loop_step: this copy is compiled for another dimension")
-    obstacles_fit(kinds, params, n)
-    _base_fits(base_kind, base_params, n)
-    need(rows(xdot, m, n) and rows(seen, m, n) and rows(desired, m, n)
-         and rows(force, m, n) and rows(total, m, n) and rows(x_out, m, n)
-         and rows(xdot_out, m, n), "states")
-    need(base_kind != PA_GIVEN or (base_given.shape[0] == m and base_given.shape[1] == n),
-         "base_given")
-    need(impulse.shape[0] == 0 or (impulse.shape[0] == m and impulse.shape[1] == n),
-         "impulse")
-    need(noise_v.shape[0] == 0 or (noise_v.shape[0] == m and noise_v.shape[1] == n
-                                   and sigma_v.shape[0] == m), "noise_v")
-    need(noise_x.shape[0] == 0 or (noise_x.shape[0] == m and noise_x.shape[1] == n
-                                   and sigma_x.shape[0] == m), "noise_x")
-    need(inverse_mass.shape[0] == n and inverse_mass.shape[1] == n, "inverse_mass")
-    need(controller.shape[0] >= PA_N_PARAMETERS, "controller parameters")
-    need(force_norm.shape[0] == m and gamma_min.shape[0] == m and distance_min.shape[0] == m,
-         "records")
-    cdef pa_closed_loop a
-    a.m = m
-    a.n = n
-    a.k = k
-    a.stride = params.shape[1]
-    a.x = in2(x)
-    a.xdot = in2(xdot)
-    a.seen = in2(seen)
-    a.kinds = ints(kinds)
-    a.params = in2(params)
-    a.modulate = modulate
-    a.aware = aware
-    a.moving = moving
-    a.tail_effect = tail_effect
-    a.base_kind = base_kind
-    a.base_params = in1(base_params)
-    a.base_given = in2(base_given) if base_kind == PA_GIVEN else NULL
-    a.controller = in1(controller)
-    a.impulse = in2(impulse) if impulse.shape[0] > 0 else NULL
-    a.noise_v = in2(noise_v) if noise_v.shape[0] > 0 else NULL
-    a.sigma_v = in1(sigma_v) if noise_v.shape[0] > 0 else NULL
-    a.noise_x = in2(noise_x) if noise_x.shape[0] > 0 else NULL
-    a.sigma_x = in1(sigma_x) if noise_x.shape[0] > 0 else NULL
-    a.inverse_mass = in2(inverse_mass)
-    a.dt = dt
-    a.scheme = scheme
-    a.desired = out2(desired)
-    a.force = out2(force)
-    a.total = out2(total)
-    a.force_norm = out1(force_norm)
-    a.gamma_min = out1(gamma_min)
-    a.distance_min = out1(distance_min)
-    a.x_out = out2(x_out)
-    a.xdot_out = out2(xdot_out)
+    cdef Arrays a
+    a.count = 0
     cdef int64_t status
-    with nogil:
-        if dimension == 2:
-            status = pa_closed_loop_2d(&a)
-        else:
-            status = pa_closed_loop_any(&a)
+    cdef Py_ssize_t m, n, k
+    cdef pa_closed_loop s
+    try:
+        take(&a, x, 2, b'd', False, "x")                        # 0
+        take(&a, xdot, 2, b'd', False, "xdot")                  # 1
+        take(&a, seen, 2, b'd', False, "seen")                  # 2
+        take(&a, kinds, 1, b'q', False, "kinds")                # 3
+        take(&a, params, 2, b'd', False, "params")              # 4
+        take(&a, base_params, 1, b'd', False, "base_params")    # 5
+        take(&a, base_given, 2, b'd', False, "base_given")      # 6
+        take(&a, controller, 1, b'd', False, "controller")      # 7
+        take(&a, impulse, 2, b'd', False, "impulse")            # 8
+        take(&a, noise_v, 2, b'd', False, "noise_v")            # 9
+        take(&a, sigma_v, 1, b'd', False, "sigma_v")            # 10
+        take(&a, noise_x, 2, b'd', False, "noise_x")            # 11
+        take(&a, sigma_x, 1, b'd', False, "sigma_x")            # 12
+        take(&a, inverse_mass, 2, b'd', False, "inverse_mass")  # 13
+        take(&a, desired, 2, b'd', True, "desired")             # 14
+        take(&a, force, 2, b'd', True, "force")                 # 15
+        take(&a, total, 2, b'd', True, "total")                 # 16
+        take(&a, force_norm, 1, b'd', True, "force_norm")       # 17
+        take(&a, gamma_min, 1, b'd', True, "gamma_min")         # 18
+        take(&a, distance_min, 1, b'd', True, "distance_min")   # 19
+        take(&a, x_out, 2, b'd', True, "x_out")                 # 20
+        take(&a, xdot_out, 2, b'd', True, "xdot_out")           # 21
+        m, n, k = dim(&a, 0, 0), dim(&a, 0, 1), dim(&a, 3, 0)
+        if dimension == 2 and n != 2:
+            raise ValueError("closed_loop_step: this copy is compiled for another dimension")
+        obstacles_fit(&a, 3, 4, n)
+        base_fits(base_kind, &a, 5, n)
+        need(shaped(&a, 1, m, n) and shaped(&a, 2, m, n) and shaped(&a, 14, m, n)
+             and shaped(&a, 15, m, n) and shaped(&a, 16, m, n) and shaped(&a, 20, m, n)
+             and shaped(&a, 21, m, n), "states")
+        need(base_kind != PA_GIVEN or shaped(&a, 6, m, n), "base_given")
+        need(dim(&a, 8, 0) == 0 or shaped(&a, 8, m, n), "impulse")
+        need(dim(&a, 9, 0) == 0 or (shaped(&a, 9, m, n) and shaped(&a, 10, m)), "noise_v")
+        need(dim(&a, 11, 0) == 0 or (shaped(&a, 11, m, n) and shaped(&a, 12, m)), "noise_x")
+        need(shaped(&a, 13, n, n), "inverse_mass")
+        need(dim(&a, 7, 0) >= PA_N_PARAMETERS, "controller parameters")
+        need(shaped(&a, 17, m) and shaped(&a, 18, m) and shaped(&a, 19, m), "records")
+        s.m = m
+        s.n = n
+        s.k = k
+        s.stride = dim(&a, 4, 1)
+        s.x = data(&a, 0)
+        s.xdot = data(&a, 1)
+        s.seen = data(&a, 2)
+        s.kinds = int_data(&a, 3)
+        s.params = data(&a, 4)
+        s.modulate = modulate
+        s.aware = aware
+        s.moving = moving
+        s.tail_effect = tail_effect
+        s.base_kind = base_kind
+        s.base_params = data(&a, 5)
+        s.base_given = data(&a, 6) if base_kind == PA_GIVEN else NULL
+        s.controller = data(&a, 7)
+        s.impulse = data(&a, 8) if dim(&a, 8, 0) > 0 else NULL
+        s.noise_v = data(&a, 9) if dim(&a, 9, 0) > 0 else NULL
+        s.sigma_v = data(&a, 10) if dim(&a, 9, 0) > 0 else NULL
+        s.noise_x = data(&a, 11) if dim(&a, 11, 0) > 0 else NULL
+        s.sigma_x = data(&a, 12) if dim(&a, 11, 0) > 0 else NULL
+        s.inverse_mass = data(&a, 13)
+        s.dt = dt
+        s.scheme = scheme
+        s.desired = data(&a, 14)
+        s.force = data(&a, 15)
+        s.total = data(&a, 16)
+        s.force_norm = data(&a, 17)
+        s.gamma_min = data(&a, 18)
+        s.distance_min = data(&a, 19)
+        s.x_out = data(&a, 20)
+        s.xdot_out = data(&a, 21)
+        with nogil:
+            if dimension == 2:
+                status = pa_closed_loop_2d(&s)
+            else:
+                status = pa_closed_loop_any(&s)
+    finally:
+        release(&a)
     done(status)
