@@ -1,9 +1,14 @@
-"""Time one full control step (ds + obstacle-aware force + plant) and batched throughput.
+"""Time one full control step (ds + obstacle-aware force + plant), batched throughput and the
+first-run cost.
 
 Run:  python benchmarks/bench_step.py [--quick]
 
-Prints medians and 90th percentiles. Speed claims of the project live here, never in the
-unit tests. The first call of every kernel is excluded (JIT compile / cache load).
+Prints one table: medians and 90th percentiles of the single-agent cases, the batched
+throughput of ``simulate`` (median and range of 5 runs) and the first-run cost in a new
+process (median and range of 3 fresh interpreters). The compiled core is built when the
+package is installed, so there is no compile cache to clear: a new process pays only the
+imports. Then the scaling with the number of obstacles and the dimension. Speed claims of
+the project live here, never in the unit tests.
 """
 
 from __future__ import annotations
@@ -23,7 +28,7 @@ import passive_avoid as pa
 
 
 def timings(function, repeats: int) -> np.ndarray:
-    function()  # warm-up (compile or load the cached kernels)
+    function()  # warm-up (caches, page faults, lazily bound symbols)
     samples = np.empty(repeats)
     clock = time.perf_counter_ns
     for i in range(repeats):
@@ -97,16 +102,13 @@ print(time.perf_counter() - start)
 """
 
 
-def first_call_seconds(cache_dir: str | None, script: str = _FIRST_CALL) -> float:
-    """Wall time of import + the first control step (or ``script``) in a fresh process."""
+def first_call_seconds(script: str = _FIRST_CALL) -> float:
+    """Wall time of the imports + ``script`` in a fresh interpreter (no state is shared with
+    this process; the compiled core has no cache to warm)."""
     import subprocess
 
-    env = dict(os.environ)
-    if cache_dir is not None:
-        env["NUMBA_CACHE_DIR"] = cache_dir
     done = subprocess.run(
         [sys.executable, "-c", script],
-        env=env,
         check=True,
         capture_output=True,
         text=True,
@@ -116,7 +118,17 @@ def first_call_seconds(cache_dir: str | None, script: str = _FIRST_CALL) -> floa
 
 
 def row(name: str, samples: np.ndarray, target: str) -> str:
-    return f"| {name} | {np.median(samples):8.1f} | {np.percentile(samples, 90):8.1f} | {target} |"
+    return (
+        f"| {name} | us | {np.median(samples):8.1f} | p90 {np.percentile(samples, 90):.1f} | "
+        f"{target} |"
+    )
+
+
+def spread_row(name: str, unit: str, values: list[float], target: str) -> str:
+    return (
+        f"| {name} | {unit} | {np.median(values):.3g} | range {min(values):.3g}-"
+        f"{max(values):.3g} | {target} |"
+    )
 
 
 def main() -> None:
@@ -125,12 +137,16 @@ def main() -> None:
     args = parser.parse_args()
     repeats = 2000 if args.quick else 20000
 
+    from passive_avoid import _core
+
+    threads = "OpenMP" if _core.OPENMP else "serial build (no OpenMP)"
     print(
         f"passive-avoid {pa.__version__}, Python {platform.python_version()}, "
-        f"NumPy {np.__version__}, {platform.machine()}, {os.cpu_count()} cores\n"
+        f"NumPy {np.__version__}, {platform.machine()}, {os.cpu_count()} cores, "
+        f"compiled core: {threads}\n"
     )
-    print("| case | median [us] | p90 [us] | target |")
-    print("|---|---:|---:|---|")
+    print("| case | unit | median | p90 / range | target |")
+    print("|---|---|---:|---|---|")
     two, two_base, dt2 = velocity_noise_scene()
     four, four_base, dt4 = position_noise_scene()
     clutter, clutter_base, dt3 = clutter_scene()
@@ -176,25 +192,29 @@ def main() -> None:
     steps = 50 if args.quick else 200
     rates = [batched_throughput(two, two_base, dt2, agents, steps) for _ in range(5)]
     print(
-        f"\nbatched, {agents} agents, two boxes (simulate, velocity noise): "
-        f"{np.median(rates):.3g} agent-steps/s (median of 5 runs, range {min(rates):.3g}-"
-        f"{max(rates):.3g}; target >= 5e6)"
+        spread_row(
+            f"batched, {agents} agents, two boxes (simulate, velocity noise; 5 runs)",
+            "agent-steps/s",
+            rates,
+            ">= 5e6",
+        )
     )
-
-    import tempfile
-
-    with tempfile.TemporaryDirectory() as cold:
-        compile_s = first_call_seconds(cold)
-        cached_s = first_call_seconds(cold)
-        simulate_s = first_call_seconds(cold, _FIRST_SIMULATE)
-        simulate_cached_s = first_call_seconds(cold, _FIRST_SIMULATE)
+    first_step = [first_call_seconds(_FIRST_CALL) for _ in range(3)]
     print(
-        f"\nimport + first control step in a new process: {compile_s:.1f} s with an empty "
-        f"numba cache (compiles the kernels it needs), {cached_s:.2f} s once cached"
+        spread_row("import + first control step, new process (3 runs)", "s", first_step, "<= 10")
+    )
+    first_simulate = [first_call_seconds(_FIRST_SIMULATE) for _ in range(3)]
+    print(
+        spread_row(
+            "import + first 2-D simulate, 1000 agents, new process (3 runs)",
+            "s",
+            first_simulate,
+            "-",
+        )
     )
     print(
-        f"import + first 2-D simulate (1000 agents) in a new process: {simulate_s:.1f} s "
-        f"with that cache (compiles the per-step kernel), {simulate_cached_s:.2f} s once cached"
+        "\n(The compiled core is built at install time: a new process has no compile cache "
+        "to fill, the first-run cost is the imports.)"
     )
 
     print("\nScaling with the number of obstacles K (3-D, full step, median us):")
