@@ -3,8 +3,8 @@
 Every case must either raise the documented exception (a subclass of
 :class:`passive_avoid.exceptions.InvalidInputError` whose message names the argument and
 what was expected) or return finite values equal to those of the same numbers given as a
-contiguous float64 array; never another exception (a numba ``TypingError``, an
-``IndexError`` from NumPy, ...), a crash or a NaN.
+contiguous float64 array; never another exception (a ``BufferError`` from the compiled
+core, an ``IndexError`` from NumPy, ...), a crash or a NaN.
 
 The policy (see ``passive_avoid._validation``): real dtypes of any kind, byte order and
 layout are accepted; complex, **bool**, string, object and ``None`` raise ``DTypeError``;
@@ -50,7 +50,7 @@ from passive_avoid.exceptions import (
 from passive_avoid.scenes import BUILTIN_SCENES, Scene, SceneError, load_scene
 
 N = 2
-LIMIT = 1e150  # passive_avoid._jit.MAX_MAGNITUDE, the documented supported magnitude
+LIMIT = 1e150  # passive_avoid._core.MAX_MAGNITUDE, the documented supported magnitude
 
 
 def _scene() -> pa.ObstacleSet:
