@@ -28,13 +28,21 @@
 #define PA_OPENMP 0
 #endif
 
+#ifdef _OPENMP
+#define PA_PARALLEL_FOR                                                                    \
+    _Pragma("omp parallel for schedule(dynamic, 2) reduction(| : pa_failed)")
+#else
+#define PA_PARALLEL_FOR
+#endif
+
 /* Run BODY (which sees the chunk index `c` and may set `pa_failed = 1`) for every chunk
- * of `m` points, multi-threaded from PA_PARALLEL_THRESHOLD points on. */
+ * of `m` points, multi-threaded from PA_PARALLEL_THRESHOLD points on (the schedule's 2 is
+ * PA_DYNAMIC_CHUNKS). */
 #define PA_FOR_CHUNKS(m, ...)                                                              \
     do {                                                                                   \
         const int64_t pa_count_ = pa_chunks(m);                                            \
         if ((m) >= PA_PARALLEL_THRESHOLD) {                                                \
-            _Pragma("omp parallel for schedule(dynamic, 2) reduction(| : pa_failed)")      \
+            PA_PARALLEL_FOR                                                                \
             for (int64_t c = 0; c < pa_count_; c++) { __VA_ARGS__ }                        \
         } else {                                                                           \
             for (int64_t c = 0; c < pa_count_; c++) { __VA_ARGS__ }                        \
