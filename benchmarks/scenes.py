@@ -1,4 +1,4 @@
-"""Benchmark scenes (SPEC section 8 and a 3-D clutter scene)."""
+"""Benchmark scenes (the paper's two noise experiments and a 3-D clutter scene)."""
 
 from __future__ import annotations
 
