@@ -275,7 +275,9 @@ def test_components_declare_their_compiled_form_and_parameters_are_read_only():
     obstacles, ds, _, _ = qualitative_scene()
     ctrl = pa.ObstacleAwareController(obstacles, 200, 100, 20, 3.0)
     form = ctrl.compiled
-    assert form.obstacles.parameters is obstacles.compiled.parameters
+    assert form.obstacles is obstacles.compiled  # one compiled form per obstacle set
+    with pytest.raises(ValueError, match="read-only"):
+        form.parameters[0] = 1.0
     np.testing.assert_array_equal(form.parameters[:4], [200, 100, 20, 3.0])
     assert pa.VelocityPreservingController(100, 20).compiled.obstacles is None
     field = ds.compiled
@@ -315,3 +317,18 @@ def test_a_plant_must_satisfy_the_protocol():
         pa.simulate(ctrl, ds, Broken(1.0, 0.0, 0.01), starts, steps=2)
     with pytest.raises(InvalidParameterError, match="controller: expected an object with force"):
         pa.simulate(object(), ds, pa.PointMass(), starts, steps=2)
+
+
+def test_compiled_parts_sharing_one_obstacle_set_run_the_fused_loop(monkeypatch):
+    import passive_avoid.simulation as simulation
+
+    def no_general_loop(*args):
+        raise AssertionError("the general loop ran")
+
+    obstacles, ds, starts, _ = qualitative_scene()
+    ctrl = pa.ObstacleAwareController(obstacles, 200, 100, 20)
+    monkeypatch.setattr(simulation, "_general_loop", no_general_loop)
+    pa.simulate(ctrl, ds, pa.PointMass(1.0, 0.01), starts, steps=3)
+    other = pa.ObstacleSet(list(obstacles))  # the same shapes, another set: not shared
+    with pytest.raises(AssertionError, match="general loop"):
+        pa.simulate(ctrl, ds, pa.PointMass(1.0, 0.01), starts, steps=3, obstacles=other)

@@ -17,7 +17,7 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from ._closed_loop_kernel import closed_loop_step
+from ._core import closed_loop_step
 from ._validation import (
     as_count,
     as_flag,
@@ -159,7 +159,7 @@ def _fused_forms(run: _Run):
     forms = [o for o in (field.obstacles, control.obstacles) if o is not None]
     if run.obstacles is not None:
         forms.append(run.obstacles.compiled)
-    if any(f.parameters is not forms[0].parameters for f in forms[1:]):
+    if any(f is not forms[0] for f in forms[1:]):
         return None
     return field, control, plant, forms[0] if forms else None
 

@@ -1,6 +1,6 @@
 """Avoidance dynamical system: base velocity fields and their modulation (paper sec. II-B)."""
 
-from ._base_kernel import CONSTANT, LINEAR, ROTATED
+from .._core import CONSTANT, LINEAR, ROTATED
 from .base import (
     BuiltinField,
     CallableField,

@@ -8,6 +8,7 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
+from .._core import CONSTANT, LINEAR, ROTATED, base_velocities
 from .._validation import (
     as_count,
     as_float_array,
@@ -18,10 +19,10 @@ from .._validation import (
     describe,
     flat,
     infer_dimension,
+    read_only,
 )
 from ..exceptions import InvalidParameterError, ShapeError
 from ..obstacles import CompiledObstacles
-from ._base_kernel import CONSTANT, LINEAR, ROTATED, base_velocities
 
 
 class CompiledField(NamedTuple):
@@ -78,7 +79,7 @@ class BuiltinField(VelocityField):
 
     @property
     def compiled(self) -> CompiledField:
-        return CompiledField(self._kind, self._params, None, False)
+        return CompiledField(self._kind, read_only(self._params), None, False)
 
     def evaluate(self, x: np.ndarray) -> np.ndarray:
         """Velocity at points known to be finite (shapes and dtypes are still checked)."""

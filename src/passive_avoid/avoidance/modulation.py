@@ -6,12 +6,11 @@ from typing import Any
 
 import numpy as np
 
+from .._core import GIVEN, avoid, modulate
 from .._strict import ValidationPolicy
 from .._validation import as_flag, as_points, as_rows, behaved, check_finite, flat, restore
 from ..exceptions import ShapeError
 from ..obstacles import ObstacleGeometry, ObstacleSet
-from ._base_kernel import GIVEN
-from ._modulation_kernel import avoid, modulate
 from .base import CompiledField, VelocityField, as_velocity_field
 
 _NO_PARAMETERS = np.zeros(1)
@@ -62,6 +61,9 @@ class ModulationAvoider(ValidationPolicy, VelocityField):
         self.dimension = obstacles.dimension
         self._tail_effect = as_flag(tail_effect, "tail_effect")
         self.strict = as_flag(strict, "strict")
+        # read on every call: live views of the obstacle arrays, the base field's form
+        compiled = obstacles.compiled
+        self._kernel_inputs = (compiled.kinds, compiled.parameters, self._base.compiled)
 
     base = property(lambda self: self._base, doc="The base velocity ``f_b``.")
     obstacles = property(lambda self: self._obstacles, doc="The obstacles avoided.")
@@ -111,8 +113,8 @@ class ModulationAvoider(ValidationPolicy, VelocityField):
         """The fused kernel on ``(M, N)`` rows."""
         m = xs.shape[0]
         out = np.empty_like(xs)
-        kinds, params, moving, _ = self._obstacles.compiled
-        base_field = self._base.compiled
+        kinds, params, base_field = self._kernel_inputs
+        moving = self._obstacles.is_moving
         if base_field is not None:
             base_kind, base_params, given = base_field.kind, base_field.parameters, xs
         else:

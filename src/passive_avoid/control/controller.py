@@ -8,6 +8,7 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
+from .. import _core as kernel
 from .._strict import ValidationPolicy
 from .._validation import (
     as_flag,
@@ -18,12 +19,12 @@ from .._validation import (
     check_finite,
     flat,
     infer_dimension,
+    read_only,
     restore,
     state_rows,
 )
 from ..exceptions import InvalidParameterError, ShapeError
 from ..obstacles import CompiledObstacles, ObstacleGeometry
-from . import _damping_kernel as kernel
 
 _STATE_NAMES = ("x", "xdot", "f")
 
@@ -182,7 +183,7 @@ class DampingController(ValidationPolicy, ABC):
         if self._gravity_compensation is not None:
             return None
         obstacles = self._compiled_obstacles()
-        return CompiledController(DAMPING, self._params, obstacles)
+        return CompiledController(DAMPING, read_only(self._params), obstacles)
 
     def _compiled_obstacles(self) -> CompiledObstacles | None:
         return None

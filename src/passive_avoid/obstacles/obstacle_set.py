@@ -8,7 +8,7 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from .._jit import MAX_MAGNITUDE
+from .._core import MAX_MAGNITUDE, evaluate_obstacles, layout, obstacle_velocities
 from .._validation import (
     MAX_DIMENSION,
     as_count,
@@ -20,10 +20,9 @@ from .._validation import (
     check_finite,
     describe,
     flat,
+    read_only,
 )
 from ..exceptions import InvalidParameterError, NonFiniteError, ShapeError
-from ._kernel import evaluate_obstacles, obstacle_velocities
-from ._layout import layout
 from .obstacle import Obstacle
 from .rotation import rotation_matrix
 
@@ -106,6 +105,9 @@ class ObstacleSet:
         for index, obstacle in enumerate(self._obstacles):
             self._pack(index, obstacle)
         self._moving = any(o.is_moving for o in self._obstacles)
+        self._compiled = CompiledObstacles(
+            read_only(self._kinds), read_only(self._params), self._moving, self._dimension
+        )
 
     def _pack(self, index: int, obstacle: Obstacle) -> None:
         """Write ``obstacle`` into row ``index`` of the kernels' parameter array."""
@@ -122,9 +124,10 @@ class ObstacleSet:
 
     @property
     def compiled(self) -> CompiledObstacles:
-        """The obstacles as the compiled kernels read them. The arrays are the set's own:
-        :meth:`step` and :meth:`set_pose` update them in place; do not write to them."""
-        return CompiledObstacles(self._kinds, self._params, self._moving, self._dimension)
+        """The obstacles as the compiled kernels read them: read-only views of the set's own
+        arrays, which :meth:`step` and :meth:`set_pose` update in place (one object for the
+        set's lifetime: two parts share obstacles iff their forms are the same)."""
+        return self._compiled
 
     # -- container protocol ------------------------------------------------------------
     def __len__(self) -> int:

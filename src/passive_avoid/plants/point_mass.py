@@ -6,18 +6,19 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
+from .._core import EULER, SEMI_IMPLICIT, TRAPEZOID, integrate
 from .._validation import (
     as_float_array,
     as_points,
     as_scalar,
     check_finite,
     infer_dimension,
+    read_only,
     restore,
     state_rows,
 )
 from ..analysis.discrete import smallest_mass
 from ..exceptions import InvalidParameterError, ShapeError
-from ._point_mass_kernel import EULER, SEMI_IMPLICIT, TRAPEZOID, integrate
 from .protocol import POINT_MASS, CompiledPlant
 
 
@@ -30,7 +31,7 @@ class PlantState(NamedTuple):
 
 _STATE_NAMES = ("x", "xdot", "force")
 
-#: Position/velocity update rules by name (see :func:`._point_mass_kernel.integrate`).
+#: Position/velocity update rules by name (see ``point_mass.h`` in :mod:`passive_avoid._core`).
 INTEGRATORS: dict[str, int] = {
     "euler": EULER,
     "semi-implicit": SEMI_IMPLICIT,
@@ -65,9 +66,8 @@ class PointMass:
             )
         self._integrator = integrator
         inverse = 1.0 / self._mass if m.ndim == 0 else np.linalg.inv(self._mass)
-        self._compiled = CompiledPlant(
-            POINT_MASS, np.asarray(inverse), self._dt, INTEGRATORS[integrator]
-        )
+        inverse = read_only(np.asarray(inverse, dtype=np.float64))
+        self._compiled = CompiledPlant(POINT_MASS, inverse, self._dt, INTEGRATORS[integrator])
 
     mass = property(lambda self: self._mass, doc="Mass [kg]: a scalar or an SPD matrix.")
     dt = property(lambda self: self._dt, doc="Time step [s].")
@@ -110,7 +110,6 @@ class PointMass:
         if inverse is None:
             inverse = self._inverse(dim)
         x_out, v_out = np.empty_like(xs), np.empty_like(vs)
-        check = True if check else False  # a Python bool: one compiled signature
         bad = integrate(xs.shape[0], xs, vs, fs, inverse, self._dt, self._compiled.scheme,
                         check, x_out, v_out)  # fmt: skip
         if bad >= 0:
