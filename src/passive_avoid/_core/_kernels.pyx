@@ -35,7 +35,8 @@ cdef extern from "kernels.h" nogil:
     int PA_GIVEN, PA_LINEAR, PA_CONSTANT, PA_ROTATED
     int PA_EULER, PA_SEMI_IMPLICIT, PA_TRAPEZOID
     int PA_S_OBSTACLE, PA_S_FOLLOW, PA_S_COMPLIANT, PA_GAMMA_CRITICAL, PA_SPEED_CRITICAL
-    int PA_MAX_FORCE, PA_N_PARAMETERS, PA_WORK_ROWS, PA_LOCAL
+    int PA_MAX_FORCE, PA_LAW, PA_N_PARAMETERS, PA_WORK_ROWS, PA_LOCAL
+    int PA_LAW_DAMPING, PA_LAW_AUTHORS
 
     ctypedef struct pa_layout:
         int64_t rotation, reference, shape, scaling, linear, angular, size
@@ -140,6 +141,12 @@ S_COMPLIANT = PA_S_COMPLIANT
 GAMMA_CRITICAL = PA_GAMMA_CRITICAL
 SPEED_CRITICAL = PA_SPEED_CRITICAL
 MAX_FORCE = PA_MAX_FORCE
+#: Slot of the control law in the controller parameters (one of the LAW_* codes).
+LAW = PA_LAW
+#: The paper's damping law (eq:control_command with our readings).
+LAW_DAMPING = PA_LAW_DAMPING
+#: The damping formula of the authors' published code (see damping.h).
+LAW_AUTHORS = PA_LAW_AUTHORS
 N_PARAMETERS = PA_N_PARAMETERS
 
 

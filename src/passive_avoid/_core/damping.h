@@ -14,6 +14,17 @@
  *
  * The velocity-preserving baseline (Kronander & Billard 2015) is the same with no
  * obstacles (w = w_p = 0).
+ *
+ * Control laws (params[PA_LAW]): PA_LAW_DAMPING is the paper's text with our readings;
+ * PA_LAW_AUTHORS is the formula of the authors' published code, which differs in two
+ * places only (docs/paper-mapping.md, "The authors' code, point by point"):
+ * - w = dGamma, without the |n| factor of eq:weight_function;
+ * - D_f = s_f q_f q_f^T + lambda_perp (I - q_f q_f^T) with lambda_perp = (1 - v)(wt s_c +
+ *   (1 - wt) s_o) + v s_f, wt = min(1, |n - (q_f . n) q_f|^2 + sqrt(dGamma)) (n the
+ *   averaged normal, not normalised; v the zero-speed blend), i.e. a_f = lambda_perp,
+ *   b_f = s_f - lambda_perp.
+ * Everything else (q_f, n, dGamma, D_o with its leaving compliance, the blend, the cap)
+ * is shared.
  */
 #ifndef PASSIVE_AVOID_DAMPING_H
 #define PASSIVE_AVOID_DAMPING_H
@@ -21,16 +32,21 @@
 #include "geometry.h"
 #include "modulation.h"
 
-/* Layout of the controller parameter vector. */
+/* Layout of the controller parameter vector; PA_LAW holds the control law (as a double). */
 enum { PA_S_OBSTACLE, PA_S_FOLLOW, PA_S_COMPLIANT, PA_GAMMA_CRITICAL, PA_SPEED_CRITICAL,
-       PA_MAX_FORCE, PA_N_PARAMETERS };
+       PA_MAX_FORCE, PA_LAW, PA_N_PARAMETERS };
+
+/* Control laws: the paper's damping (our readings) and the authors' published formula. */
+enum { PA_LAW_DAMPING = 0, PA_LAW_AUTHORS = 1 };
 
 /* Rows of the `basis (3, N)` scratch: q_f, q_1 and h = q_f - p q_1. */
 enum { PA_QF, PA_Q1, PA_H };
 
 /* Coefficients of D and the intermediate terms of the design at one state. */
+/* a_f, b_f: D_f = a_f I + b_f q_f q_f^T; w_p: the weight of s_o in D_f (across f for the
+ * authors' law, 1 - wt). */
 typedef struct {
-    double a, b, c, d, w, w_p, gamma_min, n_norm, s_1, s_cb;
+    double a, b, c, d, a_f, b_f, w, w_p, gamma_min, n_norm, s_1, s_cb;
 } pa_damping;
 
 /* Coefficients of D = a I + b q_f q_f^T + c q_1 q_1^T + d h h^T at the state with desired
@@ -76,16 +92,33 @@ PA_INLINE pa_damping pa_damping_coefficients(const double *gamma, const double *
     double n_length = sqrt(n_norm2);
     double n_norm = pa_min(n_length, 1.0);
     double d_gamma = pa_min(pa_max((gamma_crit - gamma_min) / (gamma_crit - 1.0), 0.0), 1.0);
-    /* Reading (w): eq:weight_function with its |n| factor (the authors' code drops it). */
-    double w = d_gamma * n_norm;
-    /* Reading (w_p, eq:velocity_damping): the paper prints w_p = min(1, |n|^2 + dGamma^2);
-     * since |n| = 1 for any single obstacle that would make D_f = s_o I everywhere. We use
-     * w_p = dGamma^2 (1 - |n|^2): 0 far away, 1 in a narrow passage at the surfaces, which
-     * gives the paper's limit D -> s_o I (sec. "Cluttered Environments"). */
-    double w_p = d_gamma * d_gamma * (1.0 - n_norm * n_norm);
+    double w, w_p, a_f, b_f;
+    if (params[PA_LAW] == PA_LAW_AUTHORS) {
+        /* the authors' code: no |n| in w; one value across f, stiff unless f runs along the
+         * obstacle surface far from it */
+        w = d_gamma;
+        double along = 0.0;
+        for (int64_t i = 0; i < n; i++) along += q_f[i] * q_1[i];
+        double wt = pa_min(1.0, pa_max(n_norm2 - along * along, 0.0) + sqrt(d_gamma));
+        double lambda_perp = (1.0 - blend) * (wt * s_c + (1.0 - wt) * s_o) + blend * s_f;
+        w_p = 1.0 - wt;
+        a_f = lambda_perp;
+        b_f = s_f - lambda_perp;
+    } else {
+        /* Reading (w): eq:weight_function with its |n| factor (the authors' code drops it). */
+        w = d_gamma * n_norm;
+        /* Reading (w_p, eq:velocity_damping): the paper prints w_p = min(1, |n|^2 +
+         * dGamma^2); since |n| = 1 for any single obstacle that would make D_f = s_o I
+         * everywhere. We use w_p = dGamma^2 (1 - |n|^2): 0 far away, 1 in a narrow passage
+         * at the surfaces, which gives the paper's limit D -> s_o I (sec. "Cluttered
+         * Environments"). */
+        w_p = d_gamma * d_gamma * (1.0 - n_norm * n_norm);
+        a_f = w_p * s_o + (1.0 - w_p) * s_cb;
+        b_f = (1.0 - w_p) * (s_f - s_cb);
+    }
 
-    r.a = (1.0 - w) * (w_p * s_o + (1.0 - w_p) * s_cb) + w * s_cb;
-    r.b = (1.0 - w) * (1.0 - w_p) * (s_f - s_cb);
+    r.a = (1.0 - w) * a_f + w * s_cb;
+    r.b = (1.0 - w) * b_f;
     r.c = 0.0;
     r.d = 0.0;
     double s_1 = s_cb;
@@ -104,6 +137,8 @@ PA_INLINE pa_damping pa_damping_coefficients(const double *gamma, const double *
         r.d = w * (s_f - s_cb) / (1.0 + fabs(p_dot));
     }
     for (int64_t i = 0; i < n; i++) h[i] = q_f[i] - p_dot * q_1[i];
+    r.a_f = a_f;
+    r.b_f = b_f;
     r.w = w;
     r.w_p = w_p;
     r.gamma_min = gamma_min;

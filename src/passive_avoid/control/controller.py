@@ -62,17 +62,22 @@ class DampingDiagnostics(NamedTuple):
     compliant_damping: np.ndarray
 
 
-#: Kind code of the damping law of eq:control_command (both controllers).
-DAMPING = 0
+#: Kind code of the damping law of eq:control_command (both controllers of the library).
+DAMPING = kernel.LAW_DAMPING
+#: Kind code of the damping formula of the authors' published code (for comparisons only;
+#: see ``docs/paper-mapping.md``, "The authors' code, point by point").
+AUTHORS = kernel.LAW_AUTHORS
 
 
 class CompiledController(NamedTuple):
     """A controller in the form the compiled closed loop reads.
 
     Attributes:
-        kind: Control law (:data:`DAMPING`: ``D (f - xdot)``, eq:control_command).
-        parameters: Gains ``(s_o, s_f, s_c, Gamma_crit, speed_critical, max_force)``,
-            shape ``(6,)`` [N s/m, -, m/s, N] (``max_force = inf``: uncapped).
+        kind: Control law: :data:`DAMPING` (``D (f - xdot)``, eq:control_command) or
+            :data:`AUTHORS` (the same force with the authors' published ``D``).
+        parameters: Gains ``(s_o, s_f, s_c, Gamma_crit, speed_critical, max_force, kind)``,
+            shape ``(7,)`` [N s/m, -, m/s, N, -] (``max_force = inf``: uncapped); the
+            compiled kernels read the law from the last slot.
         obstacles: The obstacles the damping depends on, or ``None`` (the baseline).
     """
 
@@ -102,6 +107,9 @@ class DampingController(ValidationPolicy, ABC):
             Shapes and dtypes are checked on every call either way; :meth:`damping` and
             :meth:`diagnostics` always scan.
     """
+
+    #: The control law the compiled kernels evaluate (a subclass may choose another).
+    law: int = DAMPING
 
     def __init__(
         self,
@@ -138,6 +146,7 @@ class DampingController(ValidationPolicy, ABC):
         params[kernel.GAMMA_CRITICAL] = gamma_critical
         params[kernel.SPEED_CRITICAL] = speed_critical
         params[kernel.MAX_FORCE] = np.inf if self._max_force is None else self._max_force
+        params[kernel.LAW] = self.law
         self._params = params
 
     # -- parameters: read-only (the compiled form is packed once, at construction) ------
@@ -183,7 +192,7 @@ class DampingController(ValidationPolicy, ABC):
         if self._gravity_compensation is not None:
             return None
         obstacles = self._compiled_obstacles()
-        return CompiledController(DAMPING, read_only(self._params), obstacles)
+        return CompiledController(self.law, read_only(self._params), obstacles)
 
     def _compiled_obstacles(self) -> CompiledObstacles | None:
         return None
