@@ -2,13 +2,16 @@
 
 from .basis import orthonormal_basis
 from .controller import DampingController, DampingDiagnostics
+from .energy_tank import EnergyTankController, TankDiagnostics
 from .obstacle_aware import ObstacleAwareController
 from .velocity_preserving import VelocityPreservingController
 
 __all__ = [
     "DampingController",
     "DampingDiagnostics",
+    "EnergyTankController",
     "ObstacleAwareController",
+    "TankDiagnostics",
     "VelocityPreservingController",
     "orthonormal_basis",
 ]
