@@ -270,6 +270,73 @@ def _check_plant(plant: Any) -> float:
     return as_scalar(plant.dt, "plant.dt", positive=True)
 
 
+def _initial_state(x0: Any, v0: Any, dim: int) -> tuple[np.ndarray, np.ndarray]:
+    """``x0``, ``v0`` as C-ordered ``(B, N)`` arrays (the kernels see one array type)."""
+    x = np.array(np.atleast_2d(as_points(x0, "x0", dim)), dtype=np.float64, order="C")
+    if x.ndim != 2:
+        raise ShapeError(f"x0: expected shape (N,) or (B, N), got {np.shape(x0)}")
+    if v0 is None:
+        return x, np.zeros_like(x)
+    v0_points = as_points(v0, "v0", dim)
+    if v0_points.shape != (dim,) and v0_points.shape != x.shape:
+        raise ShapeError(
+            f"v0: expected shape ({dim},) or x0's {x.shape}, got {tuple(v0_points.shape)}"
+        )
+    return x, np.array(np.broadcast_to(v0_points, x.shape), dtype=np.float64, order="C")
+
+
+def _check_dimensions(dim: int, obstacles, controller, field, plant) -> list[ObstacleSet]:
+    """Every obstacle set involved, each checked to live in the states' dimension."""
+    parts = (("obstacles", obstacles), ("controller.obstacles", controller),
+             ("dynamics.obstacles", field))  # fmt: skip
+    for name, part in parts:
+        for candidate in _obstacle_sets(part):
+            if candidate.dimension != dim:
+                raise ShapeError(
+                    f"{name}: dimension {candidate.dimension} does not match the states' "
+                    f"dimension {dim}"
+                )
+    if plant.dimension is not None and plant.dimension != dim:
+        raise ShapeError(f"plant: dimension {plant.dimension} does not match the states' {dim}")
+    return _obstacle_sets(obstacles, controller, field)
+
+
+def _records(store_states: Any, steps: int, batch: int, dim: int) -> tuple[Any, dict[str, Any]]:
+    """Which agents' states to keep (an index, or ``None``), and the record arrays."""
+    if isinstance(store_states, bool | np.bool_):
+        keep: Any = slice(None) if store_states else None
+        kept = batch if store_states else 0
+    else:
+        keep = np.asarray(store_states).reshape(-1)
+        if keep.size == 0:
+            keep = keep.astype(np.int64)
+        if keep.dtype.kind not in "iu":
+            raise InvalidParameterError(
+                "store_states: expected True, False or a sequence of agent indices, got "
+                f"{describe(store_states)}"
+            )
+        keep = keep.astype(np.int64)
+        if keep.size and (keep.min() < 0 or keep.max() >= batch):
+            raise InvalidParameterError(f"store_states: agent indices must be in 0..{batch - 1}")
+        kept = keep.size
+    storing = keep is not None
+    try:
+        return keep, {
+            "position": np.empty((steps + 1, kept, dim)) if storing else None,
+            "velocity": np.empty((steps + 1, kept, dim)) if storing else None,
+            "desired_velocity": np.empty((steps, kept, dim)) if storing else None,
+            "force": np.empty((steps, kept, dim)) if storing else None,
+            "force_norm": np.empty((steps, batch)),
+            "gamma": np.full((steps + 1, batch), np.inf),
+            "distance": np.full((steps + 1, batch), np.inf),
+        }
+    except (MemoryError, ValueError) as error:
+        raise InvalidParameterError(
+            f"steps: the records of {steps} steps x {batch} agents do not fit in memory "
+            "(store_states=False keeps only norms, Gamma and distances)"
+        ) from error
+
+
 def simulate(
     controller: Any,
     dynamics: Any,
@@ -350,32 +417,9 @@ def simulate(
     dim = field.dimension if field.dimension is not None else plant.dimension
     if dim is None:
         dim = infer_dimension(x0, "x0")
-    # C order: the compiled kernels see one array type whatever the caller's layout
-    x = np.array(np.atleast_2d(as_points(x0, "x0", dim)), dtype=np.float64, order="C")
-    if x.ndim != 2:
-        raise ShapeError(f"x0: expected shape (N,) or (B, N), got {np.shape(x0)}")
+    x, v = _initial_state(x0, v0, dim)
     batch = x.shape[0]
-    if v0 is None:
-        v = np.zeros_like(x)
-    else:
-        v0_points = as_points(v0, "v0", dim)
-        if v0_points.shape != (dim,) and v0_points.shape != x.shape:
-            raise ShapeError(
-                f"v0: expected shape ({dim},) or x0's {x.shape}, got {tuple(v0_points.shape)}"
-            )
-        v = np.array(np.broadcast_to(v0_points, x.shape), dtype=np.float64, order="C")
-    sets = _obstacle_sets(obstacles, controller, field)
-    parts = (("obstacles", obstacles), ("controller.obstacles", controller),
-             ("dynamics.obstacles", field))  # fmt: skip
-    for name, part in parts:
-        for candidate in _obstacle_sets(part):
-            if candidate.dimension != dim:
-                raise ShapeError(
-                    f"{name}: dimension {candidate.dimension} does not match the states' "
-                    f"dimension {dim}"
-                )
-    if plant.dimension is not None and plant.dimension != dim:
-        raise ShapeError(f"plant: dimension {plant.dimension} does not match the states' {dim}")
+    sets = _check_dimensions(dim, obstacles, controller, field, plant)
     if obstacles is None:
         recorded = _obstacle_sets(controller) or _obstacle_sets(field)
         obstacles = recorded[0] if recorded else None
@@ -388,38 +432,7 @@ def simulate(
         seed = as_count(seed, "seed")
     rng = np.random.default_rng(seed)
 
-    if isinstance(store_states, bool | np.bool_):
-        keep: Any = slice(None) if store_states else None
-        kept = batch if store_states else 0
-    else:
-        keep = np.asarray(store_states).reshape(-1)
-        if keep.size == 0:
-            keep = keep.astype(np.int64)
-        if keep.dtype.kind not in "iu":
-            raise InvalidParameterError(
-                "store_states: expected True, False or a sequence of agent indices, got "
-                f"{describe(store_states)}"
-            )
-        keep = keep.astype(np.int64)
-        if keep.size and (keep.min() < 0 or keep.max() >= batch):
-            raise InvalidParameterError(f"store_states: agent indices must be in 0..{batch - 1}")
-        kept = keep.size
-    storing = keep is not None
-    try:
-        records: dict[str, Any] = {
-            "position": np.empty((steps + 1, kept, dim)) if storing else None,
-            "velocity": np.empty((steps + 1, kept, dim)) if storing else None,
-            "desired_velocity": np.empty((steps, kept, dim)) if storing else None,
-            "force": np.empty((steps, kept, dim)) if storing else None,
-            "force_norm": np.empty((steps, batch)),
-            "gamma": np.full((steps + 1, batch), np.inf),
-            "distance": np.full((steps + 1, batch), np.inf),
-        }
-    except (MemoryError, ValueError) as error:
-        raise InvalidParameterError(
-            f"steps: the records of {steps} steps x {batch} agents do not fit in memory "
-            "(store_states=False keeps only norms, Gamma and distances)"
-        ) from error
+    keep, records = _records(store_states, steps, batch, dim)
 
     moving = [s for s in sets if s.is_moving]
     run = _Run(field, controller, plant, obstacles, steps, sigma_v, sigma_x, sigma_m, kicks,
