@@ -5,6 +5,8 @@
 * ``panda``: the paper's Franka Panda experiment in MuJoCo (needs ``[sim]``);
 * ``check-gains``: the discrete-time bound verdict and the paper's recommended gains;
 * ``verify``: the paper's guarantees as executable checks, with a report;
+* ``compare``: five controllers head to head (velocity-preserving, obstacle-aware, the
+  authors' formula, a CBF filter, an energy tank), report + figure + data;
 * ``demo``: the qualitative scene, printed (a ten-second smoke test).
 
 Every error a user can cause (a bad argument, a bad scene file, an unwritable ``--out``) is
@@ -255,6 +257,28 @@ def _verify(args: argparse.Namespace) -> int:
     return 0 if not verification.unexpected else 1
 
 
+def _compare(args: argparse.Namespace) -> int:
+    try:
+        import qpsolvers  # noqa: F401
+    except ImportError as error:  # pragma: no cover - depends on the installation
+        raise InvalidParameterError(
+            'compare needs a QP solver; install it with `pip install "passive-avoid[compare]"`'
+        ) from error
+    _require_matplotlib()
+    from .compare import QUICK_EPOCHS, run_compare
+    from .reporting.outputs import staged_directory
+
+    epochs = args.epochs if args.epochs is not None else (QUICK_EPOCHS if args.quick else 1000)
+    started = time.perf_counter()
+    with staged_directory(args.out) as out:
+        report = run_compare(
+            out, epochs=epochs, seed=args.seed, quick=args.quick, command=_command_line(),
+            progress=lambda line: print(f"  {line}", file=sys.stderr),
+        )  # fmt: skip
+    print(f"wrote {args.out / report.name} in {time.perf_counter() - started:.1f} s")
+    return 0
+
+
 def _demo(args: argparse.Namespace) -> int:
     from . import run_scene
     from .scenes import load_scene
@@ -388,6 +412,29 @@ def build_parser() -> argparse.ArgumentParser:
     check.add_argument("--seed", type=_count(0), default=0, help="seed of the sampling")
     check.add_argument("--out", type=Path, default=Path("results/verify"), help="output folder")
     check.set_defaults(handler=_verify)
+
+    compare = command(
+        "compare",
+        help="five controllers head to head: report, figure, data (needs [compare])",
+        description="Velocity-preserving, obstacle-aware, the authors' formula, a CBF "
+        "safety filter and an energy-tank controller on the qualitative, velocity-noise and "
+        "position-noise scenes and the Panda push scene; writes DIR/report.md, "
+        "DIR/summary.json, DIR/data/*.csv and DIR/figures/collision_rate.png.",
+    )
+    compare.add_argument(
+        "--quick", action="store_true",
+        help="10 epochs per noise level and one Panda trial (under a minute)",
+    )  # fmt: skip
+    compare.add_argument(
+        "--epochs", type=_count(1), default=None, metavar="N",
+        help="runs per noise level (default 1000; 10 with --quick)",
+    )  # fmt: skip
+    compare.add_argument("--seed", type=_count(0), default=0, help="seed of the noise")
+    compare.add_argument(
+        "--out", type=Path, default=Path("results/compare"), metavar="DIR",
+        help="output folder (default results/compare)",
+    )  # fmt: skip
+    compare.set_defaults(handler=_compare)
 
     demo = command("demo", help="print the qualitative scene for both controllers")
     demo.set_defaults(handler=_demo)

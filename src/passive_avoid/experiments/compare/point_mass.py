@@ -120,7 +120,9 @@ def run_scene(scene, epochs: int, seed: int, names=CONTROLLERS, progress=None) -
         for d in scene.disturbances:
             forces[d.step, d.start] += d.force
         options: dict[str, Any] = {
-            "impulses": [Impulse(s, forces[s]) for s in sorted({d.step for d in scene.disturbances})]
+            "impulses": [
+                Impulse(s, forces[s]) for s in sorted({d.step for d in scene.disturbances})
+            ]
         }
         runs_per_level, unit = 1, "start"
     else:
