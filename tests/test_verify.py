@@ -23,7 +23,14 @@ def test_every_check_comes_out_as_expected(velocity_noise_checks):
     unexpected = [r for r in velocity_noise_checks if not r.as_expected]
     assert unexpected == []
     kinds = {r.check for r in velocity_noise_checks}
-    assert kinds == {"passivity", "discrete bound", "energy", "continuity", "collision lemma"}
+    assert kinds == {
+        "passivity",
+        "discrete bound",
+        "energy",
+        "continuity",
+        "collision lemma",
+        "energy tank",
+    }
     # gains above the bound and on the bound are expected to fail, and do
     failures = [r for r in velocity_noise_checks if r.expected == "fails"]
     assert len(failures) >= 4 and all(r.outcome == "fails" for r in failures)

@@ -30,6 +30,7 @@ from .energy import check_energy
 from .passivity import check_passivity
 from .result import CheckResult
 from .sampling import sample_states
+from .tank import check_tank
 
 #: Built-in scenes with controllers, checked by default.
 DEFAULT_SCENES = ("qualitative", "velocity_noise", "position_noise")
@@ -64,6 +65,10 @@ def verify_scene(scene: Scene, samples: int = 2000, seed: int = 0) -> list[Check
         results.append(check_discrete(subject, controller, plant, states))
         results += check_energy(subject, controller, field, plant, starts, rng)
         results += check_continuity(subject, controller, rng)
+        attractor = (
+            None if scene.dynamics.attractor is None else np.array(scene.dynamics.attractor)
+        )
+        results += check_tank(subject, controller, field, plant, starts, attractor, rng)
         if isinstance(controller, ObstacleAwareController):
             scale = 1.1 * 2.0 * plant.smallest_mass / plant.dt / max(controller.damping_values)
             above = ObstacleAwareController(
