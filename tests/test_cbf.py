@@ -27,7 +27,14 @@ def test_far_away_the_nominal_force_is_unchanged(rng):
     assert np.all(d.status == CBFStatus.NOMINAL) and d.solved == 0
 
 
-@pytest.mark.parametrize("solver", ["clarabel", "osqp", "proxqp"])
+def _solver(name: str):
+    import qpsolvers
+
+    missing = name not in qpsolvers.available_solvers
+    return pytest.param(name, marks=pytest.mark.skipif(missing, reason=f"{name} not installed"))
+
+
+@pytest.mark.parametrize("solver", [_solver(n) for n in ("clarabel", "osqp", "proxqp")])
 def test_one_active_face_gives_the_closed_form_projection(solver):
     """Beside the face x = 0.5, h = x - 0.5, grad h = e_1, no curvature: the QP's answer is
     tau_nom projected onto a . tau >= b."""
