@@ -43,10 +43,11 @@ enum { PA_LAW_DAMPING = 0, PA_LAW_AUTHORS = 1 };
 enum { PA_QF, PA_Q1, PA_H };
 
 /* Coefficients of D and the intermediate terms of the design at one state. */
-/* a_f, b_f: D_f = a_f I + b_f q_f q_f^T; w_p: the weight of s_o in D_f (across f for the
- * authors' law, 1 - wt). */
+/* a, b, c, d: D; a_f, b_f: D_f = a_f I + b_f q_f q_f^T; c_o, d_o: D_o = s_cb I + c_o q_1
+ * q_1^T + d_o h h^T; w_p: the weight of s_o in D_f (across f for the authors' law,
+ * 1 - wt). D is assembled from D_f and D_o here and nowhere else. */
 typedef struct {
-    double a, b, c, d, a_f, b_f, w, w_p, gamma_min, n_norm, s_1, s_cb;
+    double a, b, c, d, a_f, b_f, c_o, d_o, w, w_p, gamma_min, n_norm, s_1, s_cb;
 } pa_damping;
 
 /* Coefficients of D = a I + b q_f q_f^T + c q_1 q_1^T + d h h^T at the state with desired
@@ -133,10 +134,17 @@ PA_INLINE pa_damping pa_damping_coefficients(const double *gamma, const double *
         }
         /* eq:leaving_compliance: stiff (s_o) only when pushed toward the obstacle */
         s_1 = leaving > 0.0 ? s_o : s_cb;
-        r.c = w * (s_1 - s_cb);
-        r.d = w * (s_f - s_cb) / (1.0 + fabs(p_dot));
+    }
+    /* D_o (eq:obstacle_damping_values) in projector form; with |n| = 0 it is not part of D */
+    double c_o = s_1 - s_cb;
+    double d_o = (s_f - s_cb) / (1.0 + fabs(p_dot));
+    if (n_norm > 0.0) {
+        r.c = w * c_o;
+        r.d = w * d_o;
     }
     for (int64_t i = 0; i < n; i++) h[i] = q_f[i] - p_dot * q_1[i];
+    r.c_o = c_o;
+    r.d_o = d_o;
     r.a_f = a_f;
     r.b_f = b_f;
     r.w = w;

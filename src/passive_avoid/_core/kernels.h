@@ -296,14 +296,9 @@ static int64_t pa_diagnostics(int64_t m, int64_t n, int64_t k, const double *gam
             pa_damping r = pa_damping_coefficients(gamma + p * k, normal + p * k * n, k,
                                                    f + p * n, xdot + p * n, params, weights,
                                                    basis, n);
-            double s_f = params[PA_S_FOLLOW];
-            double p_abs = 0.0;
-            for (int64_t i = 0; i < n; i++) p_abs += q_1[i] * q_f[i];
-            p_abs = fabs(p_abs);
             double *mat = matrices + p * 3 * n * n;
             pa_assemble(r.a_f, r.b_f, 0.0, 0.0, basis, mat, n);
-            pa_assemble(r.s_cb, 0.0, r.s_1 - r.s_cb, (s_f - r.s_cb) / (1.0 + p_abs), basis,
-                        mat + n * n, n);
+            pa_assemble(r.s_cb, 0.0, r.c_o, r.d_o, basis, mat + n * n, n);
             pa_assemble(r.a, r.b, r.c, r.d, basis, mat + 2 * n * n, n);
             double *vec = vectors + p * 3 * n;
             for (int64_t i = 0; i < n; i++) {
