@@ -10,6 +10,11 @@ index of the first bad value (or of the bad input), or -1. See ``kernels.h``.
 from __future__ import annotations
 
 from ._kernels import (
+    BOUNDARY,
+    CAPSULE,
+    CYLINDER,
+    HALF_SPACE,
+    MAX_GAMMA,
     CHUNK,
     CONSTANT,
     CUBOID,
@@ -50,6 +55,11 @@ from ._kernels import (
 )
 
 __all__ = [
+    "BOUNDARY",
+    "CAPSULE",
+    "CYLINDER",
+    "HALF_SPACE",
+    "MAX_GAMMA",
     "CHUNK",
     "CONSTANT",
     "CUBOID",

@@ -31,7 +31,8 @@ from libc.stdlib cimport free, malloc
 cdef extern from "kernels.h" nogil:
     double PA_MAX_MAGNITUDE
     int PA_CHUNK, PA_PARALLEL_THRESHOLD, PA_DYNAMIC_CHUNKS, PA_NO_MEMORY, PA_OPENMP
-    int PA_ELLIPSOID, PA_CUBOID, PA_STAR
+    int PA_ELLIPSOID, PA_CUBOID, PA_STAR, PA_CAPSULE, PA_CYLINDER, PA_HALF_SPACE, PA_BOUNDARY
+    double PA_MAX_GAMMA
     int PA_GIVEN, PA_LINEAR, PA_CONSTANT, PA_ROTATED
     int PA_EULER, PA_SEMI_IMPLICIT, PA_TRAPEZOID
     int PA_S_OBSTACLE, PA_S_FOLLOW, PA_S_COMPLIANT, PA_GAMMA_CRITICAL, PA_SPEED_CRITICAL
@@ -75,8 +76,9 @@ cdef extern from "kernels.h" nogil:
                                    int64_t n)
     int64_t pa_evaluate_obstacles(int64_t m, int64_t n, int64_t k, int64_t stride,
                                   const double *points, const int64_t *kinds,
-                                  const double *params, double *gamma, double *normal,
-                                  double *ref_dir, double *distance)
+                                  const double *params, const double *inflation,
+                                  double *gamma, double *normal, double *ref_dir,
+                                  double *distance)
     int64_t pa_obstacle_velocities(int64_t m, int64_t n, int64_t k, int64_t stride,
                                    const double *points, const double *params, double *out)
     int64_t pa_base_velocities(int64_t m, int64_t n, int64_t kind, const double *params,
@@ -85,13 +87,14 @@ cdef extern from "kernels.h" nogil:
                         const double *normal, const double *ref_dir, const double *base,
                         const double *velocity, int tail_effect, double *out)
     int64_t pa_avoid(int64_t m, int64_t n, int64_t k, int64_t stride, const double *points,
-                     const int64_t *kinds, const double *params, int moving,
+                     const int64_t *kinds, const double *params, const double *inflation,
+                     int moving,
                      int64_t base_kind, const double *base_params, const double *base_given,
                      int tail_effect, int check, double *out)
     int64_t pa_forces(int64_t m, int64_t n, int64_t k, int64_t stride, const double *points,
                       const double *xdot, const double *f, const int64_t *kinds,
-                      const double *params, const double *controller, int check,
-                      double *out)
+                      const double *params, const double *inflation,
+                      const double *controller, int check, double *out)
     int64_t pa_forces_from_geometry(int64_t m, int64_t n, int64_t k, const double *gamma,
                                     const double *normal, const double *f,
                                     const double *xdot, const double *controller,
@@ -127,6 +130,13 @@ SPECIALISED_DIMENSIONS = (2,)
 ELLIPSOID = PA_ELLIPSOID
 CUBOID = PA_CUBOID
 STAR = PA_STAR
+CAPSULE = PA_CAPSULE
+CYLINDER = PA_CYLINDER
+HALF_SPACE = PA_HALF_SPACE
+#: Added to a bounded shape's code: the boundary obstacle around that shape.
+BOUNDARY = PA_BOUNDARY
+#: Largest Gamma the kernels return (a boundary obstacle at its reference point).
+MAX_GAMMA = PA_MAX_GAMMA
 GIVEN = PA_GIVEN
 LINEAR = PA_LINEAR
 CONSTANT = PA_CONSTANT
@@ -249,6 +259,15 @@ cdef inline int base_fits(int64_t kind, Arrays *a, int params, Py_ssize_t n) exc
     return 0
 
 
+cdef inline const double *inflation_of(Arrays *a, object inflation, Py_ssize_t m) except? NULL:
+    """The per-point radii ``inflation (M,)`` (acquired into ``a``), or NULL for ``None``."""
+    if inflation is None:
+        return NULL
+    cdef int slot = take(a, inflation, 1, b'd', False, "inflation")
+    need(shaped(a, slot, m), "inflation")
+    return <const double *>data(a, slot)
+
+
 # ---- helpers --------------------------------------------------------------------------
 
 def layout(int64_t n):
@@ -304,14 +323,16 @@ def box_signed_distance(point, half_lengths, double radius):
 # ---- batch kernels ----------------------------------------------------------------------
 
 def evaluate_obstacles(Py_ssize_t count, points, kinds, params, gamma, normal, ref_dir,
-                       distance):
-    """Fill ``gamma (M, K)``, ``normal (M, K, N)``, ``ref_dir (M, K, N)``, ``distance``.
+                       distance, inflation=None):
+    """Fill ``gamma (M, K)``, ``normal (M, K, N)``, ``ref_dir (M, K, N)``, ``distance``;
+    ``inflation (M,)``: per-point inflation radii [m] (``None``: none).
 
     Returns the index of the first non-finite coordinate of ``points``, or -1."""
     cdef Arrays a
     a.count = 0
     cdef int64_t status
     cdef Py_ssize_t m, n, k
+    cdef const double *radii
     try:
         take(&a, points, 2, b'd', False, "points")
         take(&a, kinds, 1, b'q', False, "kinds")
@@ -324,9 +345,10 @@ def evaluate_obstacles(Py_ssize_t count, points, kinds, params, gamma, normal, r
         obstacles_fit(&a, 1, 2, n)
         need(shaped(&a, 3, m, k) and shaped(&a, 4, m, k, n) and shaped(&a, 5, m, k, n)
              and shaped(&a, 6, m, k), "outputs")
+        radii = inflation_of(&a, inflation, m)
         with nogil:
             status = pa_evaluate_obstacles(m, n, k, dim(&a, 2, 1), data(&a, 0),
-                                           int_data(&a, 1), data(&a, 2), data(&a, 3),
+                                           int_data(&a, 1), data(&a, 2), radii, data(&a, 3),
                                            data(&a, 4), data(&a, 5), data(&a, 6))
     finally:
         release(&a)
@@ -406,15 +428,17 @@ def modulate(Py_ssize_t count, gamma, normal, ref_dir, base, obstacle_velocity,
 
 
 def avoid(Py_ssize_t count, points, kinds, params, bint moving, int64_t base_kind,
-          base_params, base_given, bint tail_effect, bint check, out):
+          base_params, base_given, bint tail_effect, bint check, out, inflation=None):
     """Fused geometry + base field + modulation: the avoidance velocity at each point.
 
     ``base_kind`` selects a compiled base field or ``GIVEN`` (read the base velocities
-    from ``base_given (M, N)``). Returns the first bad index (when ``check``) or -1."""
+    from ``base_given (M, N)``); ``inflation (M,)``: per-point inflation radii [m]
+    (``None``: none). Returns the first bad index (when ``check``) or -1."""
     cdef Arrays a
     a.count = 0
     cdef int64_t status
     cdef Py_ssize_t m, n, k
+    cdef const double *radii
     try:
         take(&a, points, 2, b'd', False, "points")
         take(&a, kinds, 1, b'q', False, "kinds")
@@ -427,17 +451,20 @@ def avoid(Py_ssize_t count, points, kinds, params, bint moving, int64_t base_kin
         base_fits(base_kind, &a, 3, n)
         need(base_kind != PA_GIVEN or shaped(&a, 4, m, n), "base_given")
         need(shaped(&a, 5, m, n), "out")
+        radii = inflation_of(&a, inflation, m)
         with nogil:
             status = pa_avoid(m, n, k, dim(&a, 2, 1), data(&a, 0), int_data(&a, 1),
-                              data(&a, 2), moving, base_kind, data(&a, 3), data(&a, 4),
+                              data(&a, 2), radii, moving, base_kind, data(&a, 3), data(&a, 4),
                               tail_effect, check, data(&a, 5))
     finally:
         release(&a)
     return done(status)
 
 
-def forces(Py_ssize_t count, points, xdot, f, kinds, params, controller, bint check, out):
-    """Fused geometry + damping design + force (eq:control_command) at each state.
+def forces(Py_ssize_t count, points, xdot, f, kinds, params, controller, bint check, out,
+           inflation=None):
+    """Fused geometry + damping design + force (eq:control_command) at each state;
+    ``inflation (M,)``: per-point inflation radii [m] (``None``: none).
 
     Returns the index (0 ``x``, 1 ``xdot``, 2 ``f``) of an input with non-finite values
     when ``check`` is set, else -1."""
@@ -445,6 +472,7 @@ def forces(Py_ssize_t count, points, xdot, f, kinds, params, controller, bint ch
     a.count = 0
     cdef int64_t status
     cdef Py_ssize_t m, n, k
+    cdef const double *radii
     try:
         take(&a, points, 2, b'd', False, "points")
         take(&a, xdot, 2, b'd', False, "xdot")
@@ -457,9 +485,11 @@ def forces(Py_ssize_t count, points, xdot, f, kinds, params, controller, bint ch
         obstacles_fit(&a, 3, 4, n)
         need(shaped(&a, 0, m, n) and shaped(&a, 1, m, n) and shaped(&a, 6, m, n), "states")
         need(dim(&a, 5, 0) >= PA_N_PARAMETERS, "controller parameters")
+        radii = inflation_of(&a, inflation, m)
         with nogil:
             status = pa_forces(m, n, k, dim(&a, 4, 1), data(&a, 0), data(&a, 1), data(&a, 2),
-                               int_data(&a, 3), data(&a, 4), data(&a, 5), check, data(&a, 6))
+                               int_data(&a, 3), data(&a, 4), radii, data(&a, 5), check,
+                               data(&a, 6))
     finally:
         release(&a)
     return done(status)

@@ -74,7 +74,7 @@ PA_INLINE void pa_closed_loop_point(const pa_closed_loop *a, pa_closed_loop_scra
     double *x_out = a->x_out + p * n;
     double *xdot_out = a->xdot_out + p * n;
     pa_evaluate_point(x, a->kinds, a->params, a->stride, k, s->geometry, s->gamma, s->normal,
-                      s->ref_dir, s->distance, n);
+                      s->ref_dir, s->distance, 0.0, n);
     double g_min = INFINITY;
     double d_min = INFINITY;
     for (int64_t o = 0; o < k; o++) {

@@ -87,7 +87,9 @@ PA_INLINE pa_layout pa_layout_of(int64_t n) {
 /* Rows of the per-point geometry scratch `work (PA_WORK_ROWS, N)`; the world-frame
  * results of an obstacle evaluation are left in NORMAL and DIRECTION. */
 enum { PA_LOCAL, PA_U, PA_G, PA_G_LOCAL, PA_POINT, PA_OFFSET, PA_NORMAL, PA_DIRECTION,
-       PA_WORK_ROWS };
+       PA_SHAPE, PA_SHAPE_END, PA_WORK_ROWS };
+/* Rows PA_SHAPE..PA_SHAPE_END hold the shape block (N + 2 values <= 2 N) of the obstacle
+ * being evaluated, adjusted for a per-point inflation radius. */
 
 #define PA_ROW(array, r, n) ((array) + (r) * (n))
 

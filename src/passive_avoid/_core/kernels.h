@@ -66,12 +66,17 @@ static int64_t pa_first_bad_state(const double *x, const double *xdot, const dou
     return -1;
 }
 
+/* Inflation radius of point p: inflation[p], or 0 without per-point radii (NULL). */
+#define PA_INFLATION(inflation, p) ((inflation) ? (inflation)[p] : 0.0)
+
 /* Geometry of K obstacles at M points: gamma (M, K), normal (M, K, N), ref_dir
- * (M, K, N), distance (M, K). Returns the index of the first bad coordinate, or -1. */
+ * (M, K, N), distance (M, K); `inflation (M)` per-point radii [m] or NULL. Returns the
+ * index of the first bad coordinate, or -1. */
 static int64_t pa_evaluate_obstacles(int64_t m, int64_t n, int64_t k, int64_t stride,
                                      const double *points, const int64_t *kinds,
-                                     const double *params, double *gamma, double *normal,
-                                     double *ref_dir, double *distance) {
+                                     const double *params, const double *inflation,
+                                     double *gamma, double *normal, double *ref_dir,
+                                     double *distance) {
     int64_t bad = pa_first_bad(points, m * n);
     if (bad >= 0) return bad;
     int pa_failed = 0;
@@ -83,7 +88,8 @@ static int64_t pa_evaluate_obstacles(int64_t m, int64_t n, int64_t k, int64_t st
         }
         for (int64_t p = PA_FIRST(c); p < PA_LAST(c, m); p++) {
             pa_evaluate_point(points + p * n, kinds, params, stride, k, work, gamma + p * k,
-                              normal + p * k * n, ref_dir + p * k * n, distance + p * k, n);
+                              normal + p * k * n, ref_dir + p * k * n, distance + p * k,
+                              PA_INFLATION(inflation, p), n);
         }
         free(work);
     });
@@ -151,9 +157,11 @@ static int64_t pa_modulate(int64_t m, int64_t n, int64_t k, const double *gamma,
 
 /* Fused geometry + base field + modulation: the avoidance velocity at each point.
  * `base_kind` selects a compiled base field or PA_GIVEN (read the base velocities from
- * base_given (M, N)). With `check`, returns the index of the first bad coordinate. */
+ * base_given (M, N)); `inflation (M)` per-point radii [m] or NULL. With `check`, returns
+ * the index of the first bad coordinate. */
 static int64_t pa_avoid(int64_t m, int64_t n, int64_t k, int64_t stride, const double *points,
-                        const int64_t *kinds, const double *params, int moving,
+                        const int64_t *kinds, const double *params,
+                        const double *inflation, int moving,
                         int64_t base_kind, const double *base_params, const double *base_given,
                         int tail_effect, int check, double *out) {
     if (check) {
@@ -183,7 +191,7 @@ static int64_t pa_avoid(int64_t m, int64_t n, int64_t k, int64_t stride, const d
                 pa_base_velocity(base_kind, base_params, x, base, n);
             }
             pa_evaluate_point(x, kinds, params, stride, k, geometry, gamma, normal, ref_dir,
-                              distance, n);
+                              distance, PA_INFLATION(inflation, p), n);
             if (moving) {
                 for (int64_t o = 0; o < k; o++) {
                     pa_body_velocity(x, params + o * stride, velocity + o * n, n);
@@ -197,12 +205,13 @@ static int64_t pa_avoid(int64_t m, int64_t n, int64_t k, int64_t stride, const d
     return pa_failed ? PA_NO_MEMORY : -1;
 }
 
-/* Fused geometry + damping design + force (eq:control_command) at each state. With
- * `check`, returns the index (0 x, 1 xdot, 2 f) of an input with bad values, else -1. */
+/* Fused geometry + damping design + force (eq:control_command) at each state;
+ * `inflation (M)` per-point radii [m] or NULL. With `check`, returns the index (0 x,
+ * 1 xdot, 2 f) of an input with bad values, else -1. */
 static int64_t pa_forces(int64_t m, int64_t n, int64_t k, int64_t stride, const double *points,
                          const double *xdot, const double *f, const int64_t *kinds,
-                         const double *params, const double *controller, int check,
-                         double *out) {
+                         const double *params, const double *inflation,
+                         const double *controller, int check, double *out) {
     if (check) {
         int64_t bad = pa_first_bad_state(points, xdot, f, m * n);
         if (bad >= 0) return bad;
@@ -222,7 +231,7 @@ static int64_t pa_forces(int64_t m, int64_t n, int64_t k, int64_t stride, const 
         double *basis = ref_dir + k * n;
         for (int64_t p = PA_FIRST(c); p < PA_LAST(c, m); p++) {
             pa_evaluate_point(points + p * n, kinds, params, stride, k, geometry, gamma, normal,
-                              ref_dir, distance, n);
+                              ref_dir, distance, PA_INFLATION(inflation, p), n);
             pa_damping_force(gamma, normal, k, f + p * n, xdot + p * n, controller, weights,
                              basis, out + p * n, n);
         }
