@@ -27,7 +27,19 @@ from .control import (
     orthonormal_basis,
 )
 from .exceptions import UnstableGainsError
-from .obstacles import Cuboid, Ellipsoid, Obstacle, ObstacleGeometry, ObstacleSet, StarShape
+from .obstacles import (
+    Boundary,
+    Capsule,
+    Cuboid,
+    Cylinder,
+    Ellipsoid,
+    HalfSpace,
+    Obstacle,
+    ObstacleGeometry,
+    ObstacleSet,
+    PointCloud,
+    StarShape,
+)
 from .plants import PlantState, PointMass
 from .simulation import Impulse, Trajectory, simulate
 
@@ -37,10 +49,14 @@ except PackageNotFoundError:  # pragma: no cover - running from a source tree
     __version__ = "0.0.0+unknown"
 
 __all__ = [
+    "Boundary",
+    "Capsule",
     "ConstantVelocity",
     "Cuboid",
+    "Cylinder",
     "DampingDiagnostics",
     "Ellipsoid",
+    "HalfSpace",
     "Impulse",
     "LinearAttractor",
     "ModulationAvoider",
@@ -49,6 +65,7 @@ __all__ = [
     "ObstacleGeometry",
     "ObstacleSet",
     "PlantState",
+    "PointCloud",
     "PointMass",
     "RotatedLinear",
     "StarShape",

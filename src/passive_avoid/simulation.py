@@ -156,6 +156,8 @@ def _fused_forms(run: _Run):
     plant = getattr(run.plant, "compiled", None)
     if field is None or control is None or plant is None:
         return None
+    if run.obstacles is not None and run.obstacles.compiled is None:
+        return None  # recorded obstacles without a compiled form (a point cloud)
     forms = [o for o in (field.obstacles, control.obstacles) if o is not None]
     if run.obstacles is not None:
         forms.append(run.obstacles.compiled)

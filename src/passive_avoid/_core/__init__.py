@@ -48,10 +48,13 @@ from ._kernels import (
     first_bad,
     forces,
     forces_from_geometry,
+    inflated_shape,
     integrate,
     layout,
     modulate,
+    mujoco_rows,
     obstacle_velocities,
+    set_rows,
 )
 
 __all__ = [
@@ -93,8 +96,11 @@ __all__ = [
     "first_bad",
     "forces",
     "forces_from_geometry",
+    "inflated_shape",
     "integrate",
     "layout",
     "modulate",
+    "mujoco_rows",
     "obstacle_velocities",
+    "set_rows",
 ]

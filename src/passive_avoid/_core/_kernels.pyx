@@ -71,6 +71,9 @@ cdef extern from "kernels.h" nogil:
         double *xdot_out
 
     pa_layout pa_layout_of(int64_t n)
+    const double *pa_inflated_shape(int64_t kind, int boundary, const double *shape,
+                                    const double *reference, double inflation,
+                                    double *work, double *rest, int64_t n)
     int64_t pa_first_bad(const double *values, int64_t count)
     double pa_rounded_box_distance(double *work, const double *p, const double *shape,
                                    int64_t n)
@@ -318,6 +321,151 @@ def box_signed_distance(point, half_lengths, double radius):
     finally:
         release(&a)
     return result
+
+
+def inflated_shape(int64_t kind, bint boundary, shape, reference, double inflation, out):
+    """The packed shape block ``shape (N + 2,)`` of a shape of code ``kind`` grown by
+    ``inflation`` (``boundary``: its inside shrunk, at most by half the depth of the local
+    ``reference`` point) into ``out``; returns the part of the inflation not applied."""
+    cdef Arrays a
+    a.count = 0
+    cdef Py_ssize_t n, i
+    cdef double rest = 0.0
+    cdef double *work
+    cdef const double *block
+    try:
+        take(&a, shape, 1, b'd', False, "shape")
+        take(&a, reference, 1, b'd', False, "reference")
+        take(&a, out, 1, b'd', True, "out")
+        n = dim(&a, 1, 0)
+        need(n >= 2 and dim(&a, 0, 0) == n + 2 and dim(&a, 2, 0) == n + 2, "shape block")
+        work = <double *>malloc(PA_WORK_ROWS * n * sizeof(double))
+        if work == NULL:
+            raise MemoryError()
+        block = pa_inflated_shape(kind, boundary, data(&a, 0), data(&a, 1), inflation, work,
+                                  &rest, n)
+        for i in range(n + 2):
+            data(&a, 2)[i] = block[i]
+        free(work)
+    finally:
+        release(&a)
+    return rest
+
+
+def set_rows(params, rows, centers, rotations, linear, angular):
+    """Write poses into the packed rows ``params[rows]``: ``centers (R, N)``, ``rotations
+    (R, N*N)`` (row-major), velocities ``linear (R, N)`` and ``angular (R, A)``; an input
+    with no rows (shape ``(0, ...)``) leaves that part unchanged. No value is checked."""
+    cdef Arrays a
+    a.count = 0
+    cdef Py_ssize_t r, i, count, n, row, stride
+    cdef pa_layout l
+    cdef double *p
+    cdef const int64_t *index
+    try:
+        take(&a, params, 2, b'd', True, "params")
+        take(&a, rows, 1, b'q', False, "rows")
+        take(&a, centers, 2, b'd', False, "centers")
+        take(&a, rotations, 2, b'd', False, "rotations")
+        take(&a, linear, 2, b'd', False, "linear")
+        take(&a, angular, 2, b'd', False, "angular")
+        count = dim(&a, 1, 0)
+        n = dim(&a, 2, 1)
+        l = pa_layout_of(n)
+        stride = dim(&a, 0, 1)
+        need(stride >= l.size and dim(&a, 2, 0) == count, "params, centers")
+        need(dim(&a, 3, 0) == 0 or shaped(&a, 3, count, n * n), "rotations")
+        need(dim(&a, 4, 0) == 0 or shaped(&a, 4, count, n), "linear")
+        need(dim(&a, 5, 0) == 0 or (dim(&a, 5, 0) == count and dim(&a, 5, 1) <= 3),
+             "angular")
+        index = int_data(&a, 1)
+        for r in range(count):
+            need(0 <= index[r] < dim(&a, 0, 0), "rows")
+        p = data(&a, 0)
+        with nogil:
+            for r in range(count):
+                row = index[r] * stride
+                for i in range(n):
+                    p[row + i] = data(&a, 2)[r * n + i]
+                if dim(&a, 3, 0):
+                    for i in range(n * n):
+                        p[row + l.rotation + i] = data(&a, 3)[r * n * n + i]
+                if dim(&a, 4, 0):
+                    for i in range(n):
+                        p[row + l.linear + i] = data(&a, 4)[r * n + i]
+                if dim(&a, 5, 0):
+                    for i in range(dim(&a, 5, 1)):
+                        p[row + l.angular + i] = data(&a, 5)[r * dim(&a, 5, 1) + i]
+    finally:
+        release(&a)
+
+
+def mujoco_rows(params, rows, geoms, bodies, roots, geom_xpos, geom_xmat, cvel, subtree_com):
+    """Poses and velocities of MuJoCo geoms into the packed 3-D rows ``params[rows]``.
+
+    ``geoms``, ``bodies``, ``roots``: each row's geom id, its body and that body's root
+    (int64, one per row); the other arrays are MuJoCo's ``data`` fields. The linear velocity
+    at the geom's centre is ``v_com + omega x (xpos - subtree_com[root])`` (what
+    ``mj_objectVelocity`` returns in the world frame)."""
+    cdef Arrays a
+    a.count = 0
+    cdef Py_ssize_t r, i, count, row, stride, g, b, root
+    cdef pa_layout l = pa_layout_of(3)
+    cdef double *p
+    cdef const double *xpos
+    cdef const double *xmat
+    cdef const double *vel
+    cdef const double *com
+    cdef const int64_t *row_of
+    cdef const int64_t *geom_of
+    cdef const int64_t *body_of
+    cdef const int64_t *root_of
+    cdef double wx, wy, wz, rx, ry, rz
+    try:
+        take(&a, params, 2, b'd', True, "params")
+        take(&a, rows, 1, b'q', False, "rows")
+        take(&a, geoms, 1, b'q', False, "geoms")
+        take(&a, bodies, 1, b'q', False, "bodies")
+        take(&a, roots, 1, b'q', False, "roots")
+        take(&a, geom_xpos, 2, b'd', False, "geom_xpos")
+        take(&a, geom_xmat, 2, b'd', False, "geom_xmat")
+        take(&a, cvel, 2, b'd', False, "cvel")
+        take(&a, subtree_com, 2, b'd', False, "subtree_com")
+        count = dim(&a, 1, 0)
+        stride = dim(&a, 0, 1)
+        need(stride >= l.size and dim(&a, 2, 0) == count and dim(&a, 3, 0) == count
+             and dim(&a, 4, 0) == count, "rows")
+        need(dim(&a, 5, 1) == 3 and dim(&a, 6, 1) == 9 and dim(&a, 7, 1) == 6
+             and dim(&a, 8, 1) == 3 and dim(&a, 5, 0) == dim(&a, 6, 0)
+             and dim(&a, 7, 0) == dim(&a, 8, 0), "MuJoCo arrays")
+        row_of, geom_of = int_data(&a, 1), int_data(&a, 2)
+        body_of, root_of = int_data(&a, 3), int_data(&a, 4)
+        for r in range(count):
+            need(0 <= row_of[r] < dim(&a, 0, 0) and 0 <= geom_of[r] < dim(&a, 5, 0)
+                 and 0 <= body_of[r] < dim(&a, 7, 0) and 0 <= root_of[r] < dim(&a, 7, 0),
+                 "ids")
+        p, xpos, xmat = data(&a, 0), data(&a, 5), data(&a, 6)
+        vel, com = data(&a, 7), data(&a, 8)
+        with nogil:
+            for r in range(count):
+                row, g = row_of[r] * stride, geom_of[r]
+                b, root = body_of[r], root_of[r]
+                for i in range(3):
+                    p[row + i] = xpos[3 * g + i]
+                for i in range(9):
+                    p[row + l.rotation + i] = xmat[9 * g + i]
+                wx, wy, wz = vel[6 * b], vel[6 * b + 1], vel[6 * b + 2]
+                rx = xpos[3 * g] - com[3 * root]
+                ry = xpos[3 * g + 1] - com[3 * root + 1]
+                rz = xpos[3 * g + 2] - com[3 * root + 2]
+                p[row + l.linear] = vel[6 * b + 3] + wy * rz - wz * ry
+                p[row + l.linear + 1] = vel[6 * b + 4] + wz * rx - wx * rz
+                p[row + l.linear + 2] = vel[6 * b + 5] + wx * ry - wy * rx
+                p[row + l.angular] = wx
+                p[row + l.angular + 1] = wy
+                p[row + l.angular + 2] = wz
+    finally:
+        release(&a)
 
 
 # ---- batch kernels ----------------------------------------------------------------------

@@ -9,8 +9,9 @@ import numpy as np
 from .._core import GIVEN, avoid, modulate
 from .._strict import ValidationPolicy
 from .._validation import as_flag, as_points, as_rows, behaved, check_finite, flat, restore
-from ..exceptions import ShapeError
+from ..exceptions import InvalidParameterError, ShapeError
 from ..obstacles import ObstacleGeometry, ObstacleSet
+from ..obstacles.obstacle_set import as_inflation
 from .base import CompiledField, VelocityField, as_velocity_field
 
 _NO_PARAMETERS = np.zeros(1)
@@ -63,7 +64,10 @@ class ModulationAvoider(ValidationPolicy, VelocityField):
         self.strict = as_flag(strict, "strict")
         # read on every call: live views of the obstacle arrays, the base field's form
         compiled = obstacles.compiled
-        self._kernel_inputs = (compiled.kinds, compiled.parameters, self._base.compiled)
+        self._kernel_inputs = (
+            None if compiled is None else (compiled.kinds, compiled.parameters),
+            self._base.compiled,
+        )
 
     base = property(lambda self: self._base, doc="The base velocity ``f_b``.")
     obstacles = property(lambda self: self._obstacles, doc="The obstacles avoided.")
@@ -72,48 +76,71 @@ class ModulationAvoider(ValidationPolicy, VelocityField):
     @property
     def compiled(self) -> CompiledField | None:
         """The compiled form: the base field's, modulated around :attr:`obstacles`
-        (``None`` if the base field is Python code)."""
+        (``None`` if the base field is Python code or the obstacles have no compiled form,
+        e.g. a point cloud)."""
         base = self._base.compiled
-        if base is None:
+        if base is None or self._obstacles.compiled is None:
             return None
         return CompiledField(
             base.kind, base.parameters, self._obstacles.compiled, self._tail_effect
         )
 
-    def __call__(self, x: Any, geometry: ObstacleGeometry | None = None) -> np.ndarray:
+    def __call__(
+        self, x: Any, geometry: ObstacleGeometry | None = None, *, inflation: Any = None
+    ) -> np.ndarray:
         """Avoidance velocity at ``x`` (shape ``(..., N)``) [m/s].
 
         Args:
             x: Points [m].
             geometry: Optional ``self.obstacles.evaluate(x)`` to reuse (otherwise the
                 geometry is computed inside the same compiled kernel).
+            inflation: Optional radius per point [m], shape ``(...)`` or a scalar: each
+                point avoids the obstacles grown by its radius (a sphere around it, e.g. a
+                control point of a robot link); see :meth:`ObstacleSet.evaluate`. Not
+                with ``geometry`` (evaluate it with the same ``inflation`` instead).
         """
-        if geometry is None:
+        if geometry is None and inflation is None and self._kernel_inputs[0] is not None:
             xs = as_rows(x, "x", self.dimension)
             out = self._avoid_rows(xs, self.strict or not self._validated)
             self._validated = True  # a call passed the scan (see ValidationPolicy)
             return restore(out, x)
         points = as_points(x, "x", self.dimension, check=False)
-        out = self._avoid(points, geometry, self._should_check())
+        out = self._avoid(points, geometry, self._should_check(), inflation)
         self._passed()
         return out
 
-    def evaluate(self, x: np.ndarray, geometry: ObstacleGeometry | None = None) -> np.ndarray:
+    def evaluate(
+        self, x: np.ndarray, geometry: ObstacleGeometry | None = None, *, inflation: Any = None
+    ) -> np.ndarray:
         """Like :meth:`__call__` without the finiteness scan (shapes and dtypes are checked),
         for points already known to be finite."""
-        return self._avoid(as_points(x, "x", self.dimension, check=False), geometry, False)
+        points = as_points(x, "x", self.dimension, check=False)
+        return self._avoid(points, geometry, False, inflation)
 
-    def _avoid(self, x: np.ndarray, geometry: ObstacleGeometry | None, check: bool) -> np.ndarray:
+    def _avoid(
+        self, x: np.ndarray, geometry: ObstacleGeometry | None, check: bool, inflation: Any = None
+    ) -> np.ndarray:
         xs = flat(x)
+        radii = None if inflation is None else as_inflation(inflation, x.shape[:-1])
+        if geometry is not None and radii is not None:
+            raise InvalidParameterError(
+                "inflation: give it to obstacles.evaluate(x, inflation=...) when passing "
+                "geometry"
+            )
+        if geometry is None and self._kernel_inputs[0] is None:
+            if check:
+                check_finite(xs, "x")
+            geometry = self._obstacles._evaluate(xs, radii)
+            return self._from_geometry(xs, xs, geometry, False).reshape(x.shape)
         if geometry is not None:
             return self._from_geometry(x, xs, geometry, check)
-        return self._avoid_rows(xs, check).reshape(x.shape)
+        return self._avoid_rows(xs, check, radii).reshape(x.shape)
 
-    def _avoid_rows(self, xs: np.ndarray, check: bool) -> np.ndarray:
-        """The fused kernel on ``(M, N)`` rows."""
+    def _avoid_rows(self, xs: np.ndarray, check: bool, radii: np.ndarray | None = None) -> np.ndarray:
+        """The fused kernel on ``(M, N)`` rows (``radii``: validated ``(M,)`` inflation)."""
         m = xs.shape[0]
         out = np.empty_like(xs)
-        kinds, params, base_field = self._kernel_inputs
+        (kinds, params), base_field = self._kernel_inputs
         moving = self._obstacles.is_moving
         if base_field is not None:
             base_kind, base_params, given = base_field.kind, base_field.parameters, xs
@@ -123,7 +150,7 @@ class ModulationAvoider(ValidationPolicy, VelocityField):
             base_kind, base_params = GIVEN, _NO_PARAMETERS
             given = behaved(np.asarray(self.base.evaluate(xs), dtype=np.float64))
         status = avoid(m, xs, kinds, params, moving, base_kind, base_params, given,
-                       self._tail_effect, check, out)  # fmt: skip
+                       self._tail_effect, check, out, radii)  # fmt: skip
         if status >= 0:
             check_finite(xs, "x")
         return out

@@ -25,6 +25,7 @@ from .._validation import (
 )
 from ..exceptions import InvalidParameterError, ShapeError
 from ..obstacles import CompiledObstacles, ObstacleGeometry
+from ..obstacles.obstacle_set import as_inflation
 
 _STATE_NAMES = ("x", "xdot", "f")
 
@@ -180,7 +181,7 @@ class DampingController(ValidationPolicy, ABC):
     def compiled(self) -> CompiledController | None:
         """The controller as the compiled closed loop reads it (``None`` with a gravity
         compensation, which is Python code)."""
-        if self._gravity_compensation is not None:
+        if self._gravity_compensation is not None or self._obstacle_arrays is None:
             return None
         obstacles = self._compiled_obstacles()
         return CompiledController(DAMPING, read_only(self._params), obstacles)
@@ -209,7 +210,13 @@ class DampingController(ValidationPolicy, ABC):
 
     # -- public API --------------------------------------------------------------------
     def force(
-        self, x: Any, xdot: Any, f: Any, geometry: ObstacleGeometry | None = None
+        self,
+        x: Any,
+        xdot: Any,
+        f: Any,
+        geometry: ObstacleGeometry | None = None,
+        *,
+        inflation: Any = None,
     ) -> np.ndarray:
         """Control force ``tau_c = g(x) + D (f - xdot)`` [N], shape ``(..., N)``.
 
@@ -219,6 +226,10 @@ class DampingController(ValidationPolicy, ABC):
             f: Desired velocities [m/s], ``(..., N)``.
             geometry: Optional ``obstacles.evaluate(x)`` to reuse (obstacle-aware only);
                 otherwise the geometry is computed inside the same compiled kernel.
+            inflation: Optional radius per point [m], shape ``(...)`` or a scalar: the
+                damping sees the obstacles grown by each point's radius (a sphere around
+                it, e.g. a control point of a robot link; see ``ObstacleSet.evaluate``).
+                Not with ``geometry``.
         """
         dim = self._fixed_dimension
         like = None
@@ -230,7 +241,16 @@ class DampingController(ValidationPolicy, ABC):
         if geometry is not None:
             batch = x.shape[:-1] if type(x) is np.ndarray else np.shape(x)[:-1]
             geometry = self._checked_geometry(geometry, batch, check)
-        out = self._force(xs, vs, fs, geometry, check)
+        radii = None
+        if inflation is not None:
+            if geometry is not None:
+                raise InvalidParameterError(
+                    "inflation: give it to obstacles.evaluate(x, inflation=...) when passing "
+                    "geometry"
+                )
+            batch = x.shape[:-1] if type(x) is np.ndarray else np.shape(x)[:-1]
+            radii = as_inflation(inflation, batch)
+        out = self._force(xs, vs, fs, geometry, check, radii)
         self._validated = True  # a call passed the scan (see ValidationPolicy)
         return restore(out, x)
 
@@ -241,12 +261,19 @@ class DampingController(ValidationPolicy, ABC):
         fs: np.ndarray,
         geometry: ObstacleGeometry | None,
         check: bool = False,
+        radii: np.ndarray | None = None,
     ) -> np.ndarray:
-        """:meth:`force` on flattened float64 ``(M, N)`` arrays (validated shapes)."""
+        """:meth:`force` on flattened float64 ``(M, N)`` arrays (validated shapes);
+        ``radii``: validated ``(M,)`` inflation radii or ``None``."""
         out = np.empty_like(fs)
+        if geometry is None and self._obstacle_arrays is None:  # no compiled obstacles
+            if check:
+                check_finite(xs, "x")
+            geometry = self._obstacles._evaluate(xs, radii)
         if geometry is None:
             kinds, params = self._obstacle_arrays
-            bad = kernel.forces(xs.shape[0], xs, vs, fs, kinds, params, self._params, check, out)
+            bad = kernel.forces(xs.shape[0], xs, vs, fs, kinds, params, self._params, check, out,
+                                radii)  # fmt: skip
             if bad >= 0:
                 check_finite((xs, vs, fs)[bad], ("x", "xdot", "f")[bad])
         else:

@@ -92,8 +92,10 @@ class ObstacleAwareController(DampingController):
     def _dimension(self) -> int | None:
         return self.obstacles.dimension
 
-    def _kernel_obstacles(self) -> tuple[np.ndarray, np.ndarray]:
+    def _kernel_obstacles(self) -> tuple[np.ndarray, np.ndarray] | None:
         compiled = self._obstacles.compiled
+        if compiled is None:  # a point cloud: the geometry is evaluated first
+            return None
         return compiled.kinds, compiled.parameters
 
     def _checked_geometry(

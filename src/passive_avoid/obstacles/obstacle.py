@@ -16,11 +16,13 @@ Units: positions [m], velocities [m/s], angular velocities [rad/s], ``R0`` [m].
 
 from __future__ import annotations
 
+import math
 from abc import ABC, abstractmethod
 from typing import Any, ClassVar
 
 import numpy as np
 
+from .._core import evaluate_obstacles, layout
 from .._validation import MAX_DIMENSION, as_float_array, as_scalar, as_vector
 from ..exceptions import InvalidGeometryError, InvalidParameterError, ShapeError
 from .rotation import integrate_rotation, rotation_matrix
@@ -46,6 +48,35 @@ def check_lengths(values: Any, name: str, what: str = "") -> None:
         f"{subject}: must lie in [{MIN_LENGTH:.0e}, {MAX_LENGTH:.0e}] m, got "
         f"{np.array2string(lengths, precision=3)}"
     )
+
+
+def packed_row(obstacle: Obstacle, out: np.ndarray | None = None) -> np.ndarray:
+    """``obstacle`` as one row of the kernels' parameter array (``CompiledObstacles``),
+    written into ``out`` if given."""
+    n = obstacle.dimension
+    rotation, reference, shape, scaling, linear, angular, size = layout(n)
+    row = np.zeros(size) if out is None else out
+    row[:n] = obstacle._center
+    row[rotation:reference] = obstacle._rotation.reshape(-1)
+    row[reference:shape] = obstacle._reference
+    row[shape:scaling] = obstacle._shape_parameters()
+    row[scaling] = obstacle._distance_scaling
+    row[linear:angular] = obstacle._linear_velocity
+    row[angular : angular + obstacle._angular_velocity.size] = obstacle._angular_velocity
+    return row
+
+
+def signed_distance_at(obstacle: Obstacle, point: np.ndarray) -> float:
+    """The compiled kernel's signed distance of ``obstacle`` at the world ``point`` (for
+    validating a shape's own definition, e.g. that its reference point lies inside)."""
+    n = obstacle.dimension
+    gamma, distance = np.empty((1, 1)), np.empty((1, 1))
+    normal, ref_dir = np.empty((1, 1, n)), np.empty((1, 1, n))
+    kinds = np.array([obstacle.kind], dtype=np.int64)
+    params = packed_row(obstacle)[None, :]
+    evaluate_obstacles(1, np.ascontiguousarray(point, dtype=np.float64)[None, :], kinds,
+                       params, gamma, normal, ref_dir, distance)  # fmt: skip
+    return float(distance[0, 0])
 
 
 class Obstacle(ABC):
@@ -171,6 +202,11 @@ class Obstacle(ABC):
     @abstractmethod
     def bounding_radius(self) -> float:
         """Radius of a ball about :attr:`center` that contains the inflated shape [m]."""
+
+    @property
+    def is_bounded(self) -> bool:
+        """Whether the inflated shape is bounded (a :class:`Boundary` needs one)."""
+        return math.isfinite(self.bounding_radius)
 
     @property
     def is_moving(self) -> bool:

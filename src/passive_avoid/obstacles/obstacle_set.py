@@ -8,10 +8,17 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from .._core import MAX_MAGNITUDE, evaluate_obstacles, layout, obstacle_velocities
+from .._core import (
+    MAX_MAGNITUDE,
+    evaluate_obstacles,
+    layout,
+    obstacle_velocities,
+    set_rows,
+)
 from .._validation import (
     MAX_DIMENSION,
     as_count,
+    as_flag,
     as_float_array,
     as_points,
     as_scalar,
@@ -23,8 +30,31 @@ from .._validation import (
     read_only,
 )
 from ..exceptions import InvalidParameterError, NonFiniteError, ShapeError
-from .obstacle import Obstacle
+from .obstacle import MAX_LENGTH, Obstacle, packed_row
+from .point_cloud import PointCloud
 from .rotation import rotation_matrix
+
+
+def as_inflation(value: Any, batch: tuple[int, ...]) -> np.ndarray:
+    """Per-point inflation radii [m] for points of batch shape ``batch``: a scalar or an
+    array of shape ``batch``, finite, >= 0; returned flat ``(M,)``, behaved float64."""
+    radii = as_float_array(value, "inflation")
+    if radii.shape != batch:
+        if radii.ndim != 0:
+            raise ShapeError(
+                f"inflation: expected a scalar or shape {batch} (one radius per point), got "
+                f"{tuple(radii.shape)}"
+            )
+        radii = np.broadcast_to(radii, batch)
+    radii = behaved(radii.reshape(-1))
+    if not np.all((radii >= 0.0) & (radii <= MAX_LENGTH)):
+        if not np.all(np.isfinite(radii)):
+            raise NonFiniteError("inflation: contains NaN or infinite values")
+        raise InvalidParameterError(
+            f"inflation: radii must lie in [0, {MAX_LENGTH:.0e}] m, got min "
+            f"{radii.min():.3g}, max {radii.max():.3g}"
+        )
+    return radii
 
 
 class ObstacleGeometry(NamedTuple):
@@ -76,7 +106,13 @@ class ObstacleSet:
     kernels read in sync with the :class:`Obstacle` objects.
     """
 
-    def __init__(self, obstacles: Iterable[Obstacle] = (), *, dimension: int | None = None):
+    def __init__(
+        self,
+        obstacles: Iterable[Obstacle] = (),
+        *,
+        dimension: int | None = None,
+        moving: bool | None = None,
+    ):
         if isinstance(obstacles, Obstacle) or not isinstance(obstacles, Iterable):
             raise InvalidParameterError(
                 f"obstacles: expected a sequence of Obstacle objects, got {describe(obstacles)}"
@@ -105,28 +141,34 @@ class ObstacleSet:
         for index, obstacle in enumerate(self._obstacles):
             self._pack(index, obstacle)
         self._moving = any(o.is_moving for o in self._obstacles)
-        self._compiled = CompiledObstacles(
-            read_only(self._kinds), read_only(self._params), self._moving, self._dimension
+        if moving is not None:
+            self._moving = self._moving or as_flag(moving, "moving")
+        self._linked: set[int] = set()  # obstacles whose pose arrays view their rows
+        self._clouds = [(i, o) for i, o in enumerate(self._obstacles) if isinstance(o, PointCloud)]
+        self._packed = np.array(
+            [i for i, o in enumerate(self._obstacles) if not isinstance(o, PointCloud)],
+            dtype=np.int64,
+        )
+        self._compiled = (
+            None
+            if self._clouds
+            else CompiledObstacles(
+                read_only(self._kinds), read_only(self._params), self._moving, self._dimension
+            )
         )
 
     def _pack(self, index: int, obstacle: Obstacle) -> None:
         """Write ``obstacle`` into row ``index`` of the kernels' parameter array."""
-        n = self._dimension
-        rotation, reference, shape, scaling, linear, angular, _ = layout(n)
-        row = self._params[index]
-        row[:n] = obstacle._center
-        row[rotation:reference] = obstacle._rotation.reshape(-1)
-        row[reference:shape] = obstacle._reference
-        row[shape:scaling] = obstacle._shape_parameters()
-        row[scaling] = obstacle.distance_scaling
-        row[linear:angular] = obstacle._linear_velocity
-        row[angular : angular + obstacle._angular_velocity.size] = obstacle._angular_velocity
+        packed_row(obstacle, self._params[index])
 
     @property
-    def compiled(self) -> CompiledObstacles:
+    def compiled(self) -> CompiledObstacles | None:
         """The obstacles as the compiled kernels read them: read-only views of the set's own
-        arrays, which :meth:`step` and :meth:`set_pose` update in place (one object for the
-        set's lifetime: two parts share obstacles iff their forms are the same)."""
+        arrays, which :meth:`step`, :meth:`set_pose`, :meth:`set_poses` and
+        :meth:`update_from_mujoco` update in place (one object for the set's lifetime: two
+        parts share obstacles iff their forms are the same). ``None`` for a set with a
+        :class:`~passive_avoid.obstacles.PointCloud` (evaluated with its KD-tree; the
+        avoidance and the controllers then work on :meth:`evaluate`'s geometry)."""
         return self._compiled
 
     # -- container protocol ------------------------------------------------------------
@@ -162,7 +204,7 @@ class ObstacleSet:
         return self._moving
 
     # -- evaluation --------------------------------------------------------------------
-    def evaluate(self, x: Any, *, check: bool = True) -> ObstacleGeometry:
+    def evaluate(self, x: Any, *, check: bool = True, inflation: Any = None) -> ObstacleGeometry:
         """Gamma, normals, reference directions and distances of all obstacles at ``x``.
 
         Args:
@@ -170,10 +212,20 @@ class ObstacleSet:
             check: Kept for compatibility: shapes and dtypes are always validated, and the
                 compiled kernel scans ``x`` for NaN/inf in the same pass (a comparison per
                 value), so ``False`` no longer changes anything.
+            inflation: Optional radius per point [m], shape ``(...)`` (or a scalar), >= 0:
+                every obstacle is evaluated grown by the point's radius, i.e. for a sphere
+                of that radius around the point (whole-arm control points). Exact for
+                boxes, capsules, cylinders, half-spaces and point clouds (the distance
+                minus the radius); ellipsoids and star shapes grow their semi-axes /
+                radius by it (their margin's reading); a boundary's free space shrinks by
+                it (see ``docs/obstacles.md``).
         """
-        return self._evaluate(as_points(x, "x", self._dimension, check=False))
+        points = as_points(x, "x", self._dimension, check=False)
+        radii = None if inflation is None else as_inflation(inflation, points.shape[:-1])
+        return self._evaluate(points, radii)
 
-    def _evaluate(self, points: np.ndarray) -> ObstacleGeometry:
+    def _evaluate(self, points: np.ndarray, inflation: np.ndarray | None = None) -> ObstacleGeometry:
+        """``evaluate`` on validated points; ``inflation``: validated ``(M,)`` radii."""
         batch = points.shape[:-1]
         xs = flat(points)
         m, n, k = xs.shape[0], self._dimension, len(self._obstacles)
@@ -181,9 +233,11 @@ class ObstacleSet:
         normal = np.empty((m, k, n))
         ref_dir = np.empty((m, k, n))
         distance = np.empty((m, k))
-        if k and m:
+        if self._clouds and m:
+            self._evaluate_mixed(xs, inflation, gamma, normal, ref_dir, distance)
+        elif k and m:
             bad = evaluate_obstacles(m, xs, self._kinds, self._params, gamma, normal, ref_dir,
-                                     distance)  # fmt: skip
+                                     distance, inflation)  # fmt: skip
             if bad >= 0:
                 check_finite(points, "x")
         elif m:
@@ -194,6 +248,22 @@ class ObstacleSet:
             ref_dir.reshape(*batch, k, n),
             distance.reshape(*batch, k),
         )
+
+    def _evaluate_mixed(self, xs, inflation, gamma, normal, ref_dir, distance) -> None:
+        """Compiled shapes by the kernel, point clouds by their KD-trees, in set order."""
+        check_finite(xs, "x")
+        packed = self._packed
+        if packed.size:
+            m, n = xs.shape
+            part = [np.empty((m, packed.size)), np.empty((m, packed.size, n))]
+            part += [np.empty((m, packed.size, n)), np.empty((m, packed.size))]
+            evaluate_obstacles(m, xs, self._kinds[packed], self._params[packed], part[0],
+                               part[1], part[2], part[3], inflation)  # fmt: skip
+            gamma[:, packed], normal[:, packed] = part[0], part[1]
+            ref_dir[:, packed], distance[:, packed] = part[2], part[3]
+        for index, cloud in self._clouds:
+            values = cloud._geometry(xs, inflation)
+            gamma[:, index], normal[:, index], ref_dir[:, index], distance[:, index] = values
 
     def _geometry_rows(
         self, geometry: Any, batch: tuple[int, ...], check: bool
@@ -292,4 +362,107 @@ class ObstacleSet:
 
     def _store_pose(self, index: int, center: np.ndarray, rotation: np.ndarray) -> None:
         self._obstacles[index]._set_pose(center, rotation)
+        self._linked.discard(index)
         self._pack(index, self._obstacles[index])
+
+    def set_poses(
+        self,
+        indices: Any,
+        centers: Any,
+        rotations: Any = None,
+        linear_velocities: Any = None,
+        angular_velocities: Any = None,
+    ) -> None:
+        """Set the poses (and velocities) of several obstacles at once, for a tracker
+        (motion capture, perception) that streams poses each control step.
+
+        Only shapes and finiteness are checked, not the geometry (each shape was validated
+        at construction and a pose cannot make it degenerate): rotations must be proper
+        rotation matrices (not re-checked). The obstacle objects see the new poses.
+
+        Args:
+            indices: Obstacle indices, shape ``(R,)``.
+            centers: New centers (frame origins) [m], ``(R, N)``.
+            rotations: New rotation matrices ``(R, N, N)`` (``None``: unchanged).
+            linear_velocities: ``(R, N)`` [m/s] (``None``: unchanged). Velocities are used
+                by the kernels only if the set is moving (``is_moving``; pass
+                ``moving=True`` at construction for a set whose velocities come later).
+            angular_velocities: ``(R, 1)`` in 2-D, ``(R, 3)`` in 3-D [rad/s].
+        """
+        n = self._dimension
+        rows = np.asarray(indices)
+        if rows.ndim != 1 or rows.dtype.kind not in "iu":
+            raise ShapeError(f"indices: expected a 1-D array of obstacle indices, got {describe(indices)}")
+        count = len(self._obstacles)
+        if rows.size and (rows.min() < -count or rows.max() >= count):
+            raise InvalidParameterError(f"indices: must be in -{count}..{count - 1}")
+        rows = np.ascontiguousarray(rows % max(count, 1), dtype=np.int64)
+        r = rows.size
+        parts = []
+        for value, name, tail in (
+            (centers, "centers", (n,)),
+            (rotations, "rotations", (n, n)),
+            (linear_velocities, "linear_velocities", (n,)),
+            (angular_velocities, "angular_velocities", (1 if n == 2 else 3,)),
+        ):
+            if value is None:
+                parts.append(np.zeros((0, int(np.prod(tail)))))
+                continue
+            array = as_float_array(value, name)
+            if array.shape != (r, *tail):
+                raise ShapeError(f"{name}: expected shape {(r, *tail)}, got {tuple(array.shape)}")
+            check_finite(array, name)
+            parts.append(behaved(array.reshape(r, -1)))
+        if angular_velocities is not None and n > 3:
+            raise InvalidParameterError("angular_velocities: only supported in 2-D and 3-D")
+        self._link_rows(rows)
+        set_rows(self._params, rows, *parts)
+
+    def _link_rows(self, rows: np.ndarray) -> None:
+        """Make the obstacles of ``rows`` read their pose and velocities from the packed rows
+        (views), so that poses written into the rows are theirs without a copy."""
+        linked = self._linked
+        n = self._dimension
+        rotation, reference, _, _, linear, angular, _ = layout(n)
+        for index in rows.tolist():
+            if index in linked:
+                continue
+            obstacle, row = self._obstacles[index], self._params[index]
+            obstacle._center = row[:n]
+            obstacle._rotation = row[rotation:reference].reshape(n, n)
+            obstacle._linear_velocity = row[linear:angular]
+            obstacle._angular_velocity = row[angular : angular + obstacle._angular_velocity.size]
+            linked.add(index)
+
+    @classmethod
+    def from_mujoco(
+        cls,
+        model: Any,
+        data: Any,
+        *,
+        geoms: Any = None,
+        bodies: Any = None,
+        robot: str | None = None,
+        margin: float = 0.0,
+        distance_scaling: float = 1.0,
+    ) -> ObstacleSet:
+        """Obstacles from the geoms of a MuJoCo scene at their current poses; see
+        :func:`passive_avoid.obstacles.mujoco.from_mujoco` (imports MuJoCo only when
+        called)."""
+        from .mujoco import from_mujoco
+
+        return from_mujoco(
+            model, data, geoms=geoms, bodies=bodies, robot=robot, margin=margin,
+            distance_scaling=distance_scaling,
+        )  # fmt: skip
+
+    def update_from_mujoco(self, data: Any) -> None:
+        """Refresh the poses and velocities of the moving geoms of a set made by
+        :meth:`from_mujoco` from MuJoCo's ``data`` (after ``mj_forward``/``mj_step1``):
+        one compiled call, no re-validation."""
+        source = getattr(self, "_mujoco", None)
+        if source is None:
+            raise InvalidParameterError(
+                "obstacles: update_from_mujoco needs a set made by ObstacleSet.from_mujoco"
+            )
+        source.update(self, data)

@@ -66,3 +66,20 @@ def integrate_rotation(matrix: np.ndarray, angular_velocity: np.ndarray, dt: flo
         c, s = np.cos(angle), np.sin(angle)
         return np.array([[c, -s], [s, c]]) @ matrix
     return Rotation.from_rotvec(np.asarray(angular_velocity) * dt).as_matrix() @ matrix
+
+
+def frame_with_axis(axis: np.ndarray) -> np.ndarray:
+    """A proper rotation matrix whose last column is the unit vector ``axis`` (any N).
+
+    The other columns complete an orthonormal basis (QR of ``[axis, I]``); shapes that are
+    symmetric about their axis (capsules, cylinders, half-spaces) do not depend on them.
+    """
+    n = axis.shape[0]
+    basis, _ = np.linalg.qr(np.column_stack([axis, np.eye(n)]))
+    basis = basis[:, :n]
+    basis[:, 0] *= np.sign(basis[:, 0] @ axis)  # first column exactly +axis (up to round-off)
+    frame = np.roll(basis, -1, axis=1)  # axis last
+    frame[:, -1] = axis
+    if np.linalg.det(frame) < 0:
+        frame[:, 0] *= -1.0
+    return frame
