@@ -20,6 +20,7 @@ from ...robots.panda.model import add_obstacle, panda_spec
 from ...robots.panda.posture import posture_toward
 from ...robots.panda.task_control import TaskSpaceController
 from ..scenes import PandaScene
+from ..scenes.reader import _relative_path, build_obstacles, mjcf_obstacles
 from ..scenes.panda import Condition
 from .metrics import TrialLog, TrialMetrics, trial_metrics
 from .push import TrialDraw
@@ -60,10 +61,27 @@ class TrialResult(NamedTuple):
 
 
 def build_model(scene: PandaScene) -> Any:
-    """The scene's MuJoCo model: the Panda of ``[robot]`` and every obstacle (on a support)."""
+    """The scene's MuJoCo model: the Panda of ``[robot]`` and every obstacle: a shape table
+    as a body of its own (on a support), an ``mjcf`` table as its file's world body
+    attached to the scene (every body, geom and asset of the file, names prefixed), its
+    obstacle geoms renamed ``obstacle_<index>``."""
+    import mujoco
+
     spec = panda_spec(**scene.robot)
-    for index, obstacle in enumerate(scene.build_obstacles()):
-        add_obstacle(spec, obstacle, OBSTACLE_NAME.format(index), support=True)
+    index = 0
+    for number, table in enumerate(scene.obstacles):
+        if table.data.get("type") != "mjcf":
+            obstacle = build_obstacles([table], scene.dimension)[0]
+            add_obstacle(spec, obstacle, OBSTACLE_NAME.format(index), support=True)
+            index += 1
+            continue
+        names = mjcf_obstacles(table, scene.dimension)._mujoco.names
+        child = mujoco.MjSpec.from_file(str(_relative_path(table, table.data["file"])))
+        prefix = f"mjcf{number}_"
+        spec.attach(child, frame=spec.worldbody.add_frame(), prefix=prefix)
+        for name in names:
+            spec.geom(prefix + name).name = OBSTACLE_NAME.format(index)
+            index += 1
     return spec.compile()
 
 

@@ -15,6 +15,7 @@ from __future__ import annotations
 import copy
 import inspect
 import re
+from pathlib import Path
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
@@ -26,12 +27,35 @@ from ..._validation import as_count, as_flag, as_scalar, as_vector
 from ...avoidance import ConstantVelocity, LinearAttractor, ModulationAvoider, RotatedLinear
 from ...control import ObstacleAwareController, VelocityPreservingController
 from ...exceptions import InvalidInputError, InvalidParameterError, SceneError
-from ...obstacles import Cuboid, Ellipsoid, ObstacleSet, StarShape
+from ...obstacles import (
+    Boundary,
+    Capsule,
+    Cuboid,
+    Cylinder,
+    Ellipsoid,
+    HalfSpace,
+    ObstacleSet,
+    PointCloud,
+    StarShape,
+)
 
 _REQUIRED = object()
 #: The argument a constructor's message starts with: ``name``, ``name[2]``, ``name.sub``.
 _ARGUMENT = re.compile(r"([A-Za-z_]\w*(?:\[\d+\]|\.\w+)*)(?: \([^)]*\))?: ")
-SHAPES = {"cuboid": Cuboid, "ellipsoid": Ellipsoid, "star": StarShape}
+SHAPES = {
+    "cuboid": Cuboid,
+    "ellipsoid": Ellipsoid,
+    "star": StarShape,
+    "capsule": Capsule,
+    "cylinder": Cylinder,
+    "half_space": HalfSpace,
+    "point_cloud": PointCloud,
+}
+#: Obstacle table types that are not one shape's constructor: a boundary around a nested
+#: ``shape`` table, and the geoms of an MJCF file (``file``, ``geoms`` or ``bodies``).
+COMPOSITES = ("boundary", "mjcf")
+#: The key naming a shape's position, for dimension errors.
+_POSITION_KEY = {"capsule": "start", "half_space": "point", "point_cloud": "points"}
 FIELDS = {"linear": LinearAttractor, "constant": ConstantVelocity, "rotated_linear": RotatedLinear}
 CONTROLLERS = {
     "velocity_preserving": VelocityPreservingController,
@@ -187,14 +211,72 @@ def _check_dimension(table: Table, built: Any, dimension: int, key: str) -> Any:
     return built
 
 
+def _build_shape(table: Table, dimension: int) -> Any:
+    kind = table.text("type", choices=(*SHAPES, *COMPOSITES))
+    if kind == "mjcf":
+        raise table.error("type", "'mjcf' tables belong in [[obstacles]] directly")
+    if kind == "boundary":
+        inner = _build_shape(table.table("shape"), dimension)
+        return table.build(Boundary, inner)
+    if kind == "point_cloud" and "file" in table.data:
+        if "points" in table.data:
+            raise table.error("file", "conflicts with 'points': give one")
+        path = _relative_path(table, table.text("file"))
+        table.data["points"] = table.wrap(lambda: _load_points(path))
+    rotation = _orientation(table)
+    obstacle = table.build(SHAPES[kind], rotation=rotation)
+    return _check_dimension(table, obstacle, dimension, _POSITION_KEY.get(kind, "center"))
+
+
+def _relative_path(table: Table, name: str) -> Path:
+    """``name`` relative to the scene file's folder (the working directory for a scene
+    that is not a file)."""
+    path = Path(name)
+    source = Path(table.source)
+    if not path.is_absolute() and source.suffix == ".toml":
+        path = source.parent / path
+    return path
+
+
+def _load_points(path: Path) -> np.ndarray:
+    try:
+        if path.suffix == ".npy":
+            return np.load(path, allow_pickle=False)
+        return np.loadtxt(path, delimiter="," if path.suffix == ".csv" else None, ndmin=2)
+    except (OSError, ValueError) as error:
+        raise InvalidParameterError(f"file: cannot read the points of {path} ({error})") from error
+
+
+def mjcf_obstacles(table: Table, dimension: int) -> ObstacleSet:
+    """``[[obstacles]] type = "mjcf"``: the geoms ``geoms`` (names) or of ``bodies`` of the
+    MJCF ``file`` at the poses the file gives them (needs the ``[sim]`` extra)."""
+    table = table.copy()
+    table.text("type")
+    if dimension != 3:
+        raise table.error("type", f"'mjcf' obstacles are 3-D; the scene is {dimension}-D")
+    path = _relative_path(table, table.text("file"))
+    try:
+        import mujoco
+    except ImportError as error:
+        raise table.error("type", "'mjcf' needs MuJoCo: pip install 'passive-avoid[sim]'") from error
+    try:
+        model = mujoco.MjModel.from_xml_path(str(path))
+    except (ValueError, OSError) as error:
+        raise table.error("file", f"cannot load the MJCF file {path}: {error}") from error
+    data = mujoco.MjData(model)
+    mujoco.mj_forward(model, data)
+    return table.build(ObstacleSet.from_mujoco, model, data)
+
+
 def build_obstacles(tables: list[Table], dimension: int) -> ObstacleSet:
-    """``[[obstacles]]`` (``type`` = cuboid, ellipsoid, star) as a fresh :class:`ObstacleSet`."""
+    """``[[obstacles]]`` (``type`` = a shape of :data:`SHAPES`, ``boundary`` or ``mjcf``)
+    as a fresh :class:`ObstacleSet`."""
     built = []
     for table in (t.copy() for t in tables):
-        shape = SHAPES[table.text("type", choices=tuple(SHAPES))]
-        rotation = _orientation(table)
-        obstacle = table.build(shape, rotation=rotation)
-        built.append(_check_dimension(table, obstacle, dimension, "center"))
+        if table.data.get("type") == "mjcf":
+            built.extend(mjcf_obstacles(table, dimension))
+        else:
+            built.append(_build_shape(table, dimension))
     return ObstacleSet(built, dimension=dimension)
 
 
