@@ -157,3 +157,17 @@ def surface_point(obstacle: pa.Obstacle, direction: np.ndarray) -> np.ndarray:
         else:
             lo = mid
     return origin + lo * direction
+
+
+def segment_distance(x: np.ndarray, start: np.ndarray, end: np.ndarray) -> np.ndarray:
+    """Euclidean distance from each row of ``x`` to the segment ``start``-``end``."""
+    axis = end - start
+    t = np.clip((x - start) @ axis / (axis @ axis), 0.0, 1.0)
+    return np.linalg.norm(x - start - t[:, None] * axis, axis=-1)
+
+
+def cylinder_sdf(local: np.ndarray, radius: float, half_length: float) -> np.ndarray:
+    """Signed distance to the cylinder of ``radius`` and ``half_length`` about local z
+    (textbook formula in the (radial, axial) half plane)."""
+    q = np.stack([np.linalg.norm(local[:, :2], axis=1) - radius, np.abs(local[:, 2]) - half_length], axis=1)
+    return np.linalg.norm(np.maximum(q, 0.0), axis=1) + np.minimum(q.max(axis=1), 0.0)
