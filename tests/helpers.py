@@ -171,3 +171,44 @@ def cylinder_sdf(local: np.ndarray, radius: float, half_length: float) -> np.nda
     (textbook formula in the (radial, axial) half plane)."""
     q = np.stack([np.linalg.norm(local[:, :2], axis=1) - radius, np.abs(local[:, 2]) - half_length], axis=1)
     return np.linalg.norm(np.maximum(q, 0.0), axis=1) + np.minimum(q.max(axis=1), 0.0)
+
+
+def new_shape(rng: np.random.Generator, n: int, kind: str) -> pa.Obstacle:
+    """A random capsule, cylinder (3-D), half-space or boundary (a room around a rounded
+    box or an ellipsoid), with a positive margin (rounded edges) and a random R0."""
+    center = rng.uniform(-2.0, 2.0, n)
+    r0 = float(10.0 ** rng.uniform(-1.0, 0.5))
+    margin = float(rng.uniform(0.02, 0.3))
+    if kind == "capsule":
+        return pa.Capsule(center, center + rng.uniform(-1.5, 1.5, n), float(rng.uniform(0.1, 0.6)),
+                          margin=margin, distance_scaling=r0)  # fmt: skip
+    if kind == "cylinder" and n == 3:
+        return pa.Cylinder(center, unit(rng, 3), float(rng.uniform(0.1, 0.8)),
+                           float(rng.uniform(0.1, 0.8)), margin=margin, distance_scaling=r0)  # fmt: skip
+    if kind == "boundary":
+        sizes = rng.uniform(6.0, 10.0, n)
+        if rng.uniform() < 0.5:
+            inner = pa.Ellipsoid(np.zeros(n), 0.5 * sizes, rotation=random_rotation(rng, n),
+                                 distance_scaling=r0)  # fmt: skip
+        else:
+            inner = pa.Cuboid(np.zeros(n), sizes - 1.0, rotation=random_rotation(rng, n),
+                              margin=0.5, distance_scaling=r0)  # fmt: skip
+        return pa.Boundary(inner, margin=float(rng.uniform(0.0, 0.3)))
+    up = np.eye(n)[-1]
+    return pa.HalfSpace(center - 3.0 * up, unit(rng, n) + 2.0 * up, margin=margin,
+                        distance_scaling=r0)  # fmt: skip
+
+
+def edge_point(obstacle: pa.Obstacle, rng: np.random.Generator) -> np.ndarray:
+    """A point on an edge of the inflated shape (a capsule's end cap, a cylinder's rim, a
+    room's corner region) or on its surface."""
+    n = obstacle.dimension
+    if isinstance(obstacle, pa.Capsule):
+        direction = unit(rng, n)
+        return obstacle.end + (obstacle.radius + obstacle.margin) * direction
+    if isinstance(obstacle, pa.Cylinder):
+        frame = obstacle.rotation
+        angle = rng.uniform(0, 2 * np.pi)
+        radial = np.cos(angle) * frame[:, 0] + np.sin(angle) * frame[:, 1]
+        return obstacle.center + obstacle.radius * radial + obstacle.half_length * frame[:, 2] + obstacle.margin * unit(rng, 3)
+    return surface_point(obstacle, unit(rng, n))

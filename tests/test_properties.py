@@ -17,7 +17,15 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 import passive_avoid as pa
-from helpers import random_rotation, surface_point, unit, varied_obstacle, with_velocity
+from helpers import (
+    edge_point,
+    new_shape,
+    random_rotation,
+    surface_point,
+    unit,
+    varied_obstacle,
+    with_velocity,
+)
 
 STATE_KINDS = ("random", "far", "surface", "inside", "reference", "center", "attractor")
 
@@ -311,3 +319,62 @@ def test_short_simulations_with_stable_gains_stay_finite(situation, gains, integ
         for values in (run.position, run.velocity, run.force, run.desired_velocity, run.gamma):
             assert np.all(np.isfinite(values))
         assert np.all(np.isfinite(run.distance))
+
+
+# --------------------------------------------------------------------------------------
+# the shapes of real scenes: capsules, cylinders, half-spaces, boundaries
+
+
+@st.composite
+def real_scenes(draw):
+    """1-5 capsules, cylinders (3-D), half-spaces and boundaries in N = 2..4, and states on
+    their surfaces, edges, inside them and at their reference points."""
+    n = draw(st.integers(2, 4))
+    kinds = draw(st.lists(st.sampled_from(["capsule", "cylinder", "half_space", "boundary"]),
+                          min_size=1, max_size=5))  # fmt: skip
+    rng = np.random.default_rng(draw(st.integers(0, 2**32 - 1)))
+    shapes = [new_shape(rng, n, kind) for kind in kinds]
+    obstacles = pa.ObstacleSet(shapes, dimension=n)
+    x = []
+    for shape in shapes:
+        x += [edge_point(shape, rng), shape.reference_point, shape.center]
+        origin = shape.reference_point
+        x.append(origin + rng.uniform(0, 1) * (surface_point(shape, unit(rng, n)) - origin))
+    x.append(rng.uniform(-4, 4, n))
+    radii = draw(st.sampled_from([None, 0.0, 0.05, 0.3]))
+    return obstacles, np.array(x), radii, rng
+
+
+@given(real_scenes(), stable_gains())
+def test_outputs_near_new_shapes_are_finite_bounded_and_continuous(scene, gains):
+    obstacles, x, radii, rng = scene
+    _, _, s_o, s_f, s_c = gains
+    n = obstacles.dimension
+    base = pa.LinearAttractor(rng.uniform(-3, 3, n), max_speed=1.0)
+    ds = pa.ModulationAvoider(base, obstacles)
+    controller = pa.ObstacleAwareController(obstacles, s_o, s_f, s_c)
+    inflation = None if radii is None else np.full(len(x), radii)
+    geometry = obstacles.evaluate(x, inflation=inflation)
+    assert np.all(np.isfinite(geometry.gamma)) and np.all(geometry.gamma >= 0)
+    assert np.all(np.isfinite(geometry.normal)) and np.all(np.isfinite(geometry.distance))
+    f = ds(x, inflation=inflation)
+    assert np.all(np.isfinite(f))
+    rn = np.einsum("pkn,pkn->pk", geometry.reference_direction, geometry.normal).min(axis=-1)
+    assert np.all(rn[geometry.gamma.min(axis=-1) > 0] > 0)
+    bound = 2 / np.maximum(rn, 1e-12) * np.linalg.norm(base(x), axis=-1)
+    assert np.all(np.linalg.norm(f, axis=-1) <= bound * (1 + 1e-9) + 1e-12)
+    xdot = rng.standard_normal(x.shape)
+    force = controller.force(x, xdot, f, inflation=inflation)
+    assert np.all(np.isfinite(force))
+    D = controller.damping(x, xdot, f, geometry)
+    eigenvalues = np.linalg.eigvalsh(D)
+    assert eigenvalues.min() >= min(s_o, s_f, s_c) * (1 - 1e-9)
+    assert eigenvalues.max() <= max(s_o, s_f, s_c) * (1 + 1e-9)
+    # continuity: a step of 1e-7 m changes the desired velocity by little, away from the
+    # reference points (where the reference direction of every star shape is undefined)
+    step = 1e-7 * unit(rng, x.shape)
+    f_near = ds(x + step, inflation=inflation)
+    change = np.linalg.norm(f_near - f, axis=-1)
+    references = np.array([o.reference_point for o in obstacles])
+    away = np.linalg.norm(x[:, None] - references[None], axis=-1).min(axis=1) > 1e-3
+    assert np.all(change[away] <= 1e-3 * (1.0 + np.linalg.norm(f[away], axis=-1)))
