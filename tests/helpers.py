@@ -169,7 +169,9 @@ def segment_distance(x: np.ndarray, start: np.ndarray, end: np.ndarray) -> np.nd
 def cylinder_sdf(local: np.ndarray, radius: float, half_length: float) -> np.ndarray:
     """Signed distance to the cylinder of ``radius`` and ``half_length`` about local z
     (textbook formula in the (radial, axial) half plane)."""
-    q = np.stack([np.linalg.norm(local[:, :2], axis=1) - radius, np.abs(local[:, 2]) - half_length], axis=1)
+    q = np.stack(
+        [np.linalg.norm(local[:, :2], axis=1) - radius, np.abs(local[:, 2]) - half_length], axis=1
+    )
     return np.linalg.norm(np.maximum(q, 0.0), axis=1) + np.minimum(q.max(axis=1), 0.0)
 
 
@@ -184,7 +186,8 @@ def new_shape(rng: np.random.Generator, n: int, kind: str) -> pa.Obstacle:
                           margin=margin, distance_scaling=r0)  # fmt: skip
     if kind == "cylinder" and n == 3:
         return pa.Cylinder(center, unit(rng, 3), float(rng.uniform(0.1, 0.8)),
-                           float(rng.uniform(0.1, 0.8)), margin=margin, distance_scaling=r0)  # fmt: skip
+                           float(rng.uniform(0.1, 0.8)), margin=margin,
+                           distance_scaling=r0)  # fmt: skip
     if kind == "boundary":
         sizes = rng.uniform(6.0, 10.0, n)
         if rng.uniform() < 0.5:
@@ -210,5 +213,10 @@ def edge_point(obstacle: pa.Obstacle, rng: np.random.Generator) -> np.ndarray:
         frame = obstacle.rotation
         angle = rng.uniform(0, 2 * np.pi)
         radial = np.cos(angle) * frame[:, 0] + np.sin(angle) * frame[:, 1]
-        return obstacle.center + obstacle.radius * radial + obstacle.half_length * frame[:, 2] + obstacle.margin * unit(rng, 3)
+        return (
+            obstacle.center
+            + obstacle.radius * radial
+            + obstacle.half_length * frame[:, 2]
+            + obstacle.margin * unit(rng, 3)
+        )
     return surface_point(obstacle, unit(rng, n))

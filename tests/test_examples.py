@@ -37,6 +37,12 @@ def test_scene_3d():
     assert len(re.findall(r"closest distance: mean [+-]\d", out)) == 2
 
 
+def test_room_3d():
+    out = run("room_3d", "--agents", "4")
+    assert "3-D room with 5 obstacles (Boundary, Cuboid, Capsule, Cylinder, PointCloud)" in out
+    assert len(re.findall(r"forearm [+-]\d+ mm", out)) == 2
+
+
 def test_torque_loop():
     out = run("torque_loop", "--seconds", "1.2")
     assert "recommended for m = 2.0 kg" in out and "control step (ds + force)" in out

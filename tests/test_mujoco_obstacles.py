@@ -14,17 +14,38 @@ from passive_avoid.exceptions import InvalidGeometryError, InvalidParameterError
 
 mujoco = pytest.importorskip("mujoco")
 
-SCENE = """<mujoco><worldbody>
-<geom name="floor" type="plane" size="2 2 0.1" pos="0 0 -0.2" euler="0.1 -0.05 0"/>
-<body name="table" pos="0.6 0 0.3" euler="0.3 0.4 0.5"><geom name="box" type="box" size="0.1 0.2 0.05"/></body>
-<body name="person" mocap="true" pos="0 0.6 0.5"><geom name="arm" type="capsule" size="0.05 0.2" euler="0.3 0.5 0"/></body>
-<body name="bottle" pos="0 -0.6 0.5"><freejoint/><geom name="pole" type="cylinder" size="0.1 0.2" euler="0.7 0 0.2"/></body>
-<body name="blob" pos="-0.6 0 0.5" euler="0.2 0.1 0.3"><geom name="ball" type="sphere" size="0.1" pos="0 0 0.6"/><geom name="egg" type="ellipsoid" size="0.1 0.2 0.3"/></body>
-<body name="probe" mocap="true" pos="0 0 2"><geom name="probe" type="sphere" size="0.02" contype="0" conaffinity="0"/></body>
-<body name="art" pos="2 2 2"><geom name="mesh_like" type="hfield" size="1 1 1 1"/></body>
-</worldbody>
-<asset><hfield name="h" nrow="2" ncol="2" size="1 1 1 1"/></asset>
-</mujoco>"""
+SCENE = "".join(
+    [
+        "<mujoco>",
+        "<worldbody>",
+        '<geom name="floor" type="plane" size="2 2 0.1" pos="0 0 -0.2" euler="0.1 -0.05 0"/>',
+        '<body name="table" pos="0.6 0 0.3" euler="0.3 0.4 0.5">',
+        '<geom name="box" type="box" size="0.1 0.2 0.05"/>',
+        "</body>",
+        '<body name="person" mocap="true" pos="0 0.6 0.5">',
+        '<geom name="arm" type="capsule" size="0.05 0.2" euler="0.3 0.5 0"/>',
+        "</body>",
+        '<body name="bottle" pos="0 -0.6 0.5">',
+        "<freejoint/>",
+        '<geom name="pole" type="cylinder" size="0.1 0.2" euler="0.7 0 0.2"/>',
+        "</body>",
+        '<body name="blob" pos="-0.6 0 0.5" euler="0.2 0.1 0.3">',
+        '<geom name="ball" type="sphere" size="0.1" pos="0 0 0.6"/>',
+        '<geom name="egg" type="ellipsoid" size="0.1 0.2 0.3"/>',
+        "</body>",
+        '<body name="probe" mocap="true" pos="0 0 2">',
+        '<geom name="probe" type="sphere" size="0.02" contype="0" conaffinity="0"/>',
+        "</body>",
+        '<body name="art" pos="2 2 2">',
+        '<geom name="mesh_like" type="hfield" size="1 1 1 1"/>',
+        "</body>",
+        "</worldbody>",
+        "<asset>",
+        '<hfield name="h" nrow="2" ncol="2" size="1 1 1 1"/>',
+        "</asset>",
+        "</mujoco>",
+    ]
+)
 
 
 @pytest.fixture
@@ -85,26 +106,31 @@ def test_poses_and_velocities_follow_moving_bodies(scene, rng):
     obstacles.update_from_mujoco(data)
     x = data.geom_xpos[probe]
     theirs = mujoco.mj_geomDistance(model, data, probe, pole, 10.0, None)
-    assert obstacles.evaluate(x, inflation=0.02).distance[NAMES.index("pole")] == pytest.approx(theirs, abs=2e-6)
+    assert obstacles.evaluate(x, inflation=0.02).distance[NAMES.index("pole")] == pytest.approx(
+        theirs, abs=2e-6
+    )
 
 
 def test_selection_by_body_robot_and_errors(scene):
     model, data = scene
     by_body = pa.ObstacleSet.from_mujoco(model, data, bodies=["blob"])
     assert [type(o).__name__ for o in by_body] == ["Ellipsoid", "Ellipsoid"]
-    with pytest.raises(InvalidParameterError, match="'floor', 'box', 'arm'"):
+    with pytest.raises(InvalidParameterError, match=r"'floor', 'box', 'arm'"):
         pa.ObstacleSet.from_mujoco(model, data, geoms=["nope"])
-    with pytest.raises(InvalidParameterError, match="^bodies: .*'table'"):
+    with pytest.raises(InvalidParameterError, match=r"^bodies: .*'table'"):
         pa.ObstacleSet.from_mujoco(model, data, bodies=["nobody"])
-    with pytest.raises(InvalidGeometryError, match="hfield.*supported geom types: box, sphere"):
+    with pytest.raises(InvalidGeometryError, match=r"hfield.*supported geom types: box, sphere"):
         pa.ObstacleSet.from_mujoco(model, data, geoms=["mesh_like"])
-    with pytest.raises(InvalidParameterError, match="update_from_mujoco"):
+    with pytest.raises(InvalidParameterError, match=r"update_from_mujoco"):
         pa.ObstacleSet([pa.Ellipsoid([0, 0, 0], [1, 1, 1])]).update_from_mujoco(data)
 
 
 def test_import_passive_avoid_does_not_import_mujoco():
     code = "import sys, passive_avoid; print('mujoco' in sys.modules)"
-    assert subprocess.run([sys.executable, "-c", code], capture_output=True, text=True).stdout.strip() == "False"
+    assert (
+        subprocess.run([sys.executable, "-c", code], capture_output=True, text=True).stdout.strip()
+        == "False"
+    )
 
 
 def test_panda_scene_takes_obstacles_from_an_mjcf_file(tmp_path):
@@ -120,14 +146,18 @@ def test_panda_scene_takes_obstacles_from_an_mjcf_file(tmp_path):
         '<geom name="pole" type="cylinder" size="0.03 0.25"/></body></worldbody></mujoco>'
     )
     data = load_scene("panda").to_dict()
-    data["obstacles"].append({"type": "mjcf", "file": str(tmp_path / "cell.xml"), "geoms": ["pole"], "margin": 0.05})
+    data["obstacles"].append(
+        {"type": "mjcf", "file": str(tmp_path / "cell.xml"), "geoms": ["pole"], "margin": 0.05}
+    )
     scene = scene_from_dict(data)
     obstacles = scene.build_obstacles()
     assert isinstance(obstacles[1], pa.Cylinder) and obstacles[1].margin == 0.05
     model = build_model(scene)
     state = mujoco.MjData(model)
     mujoco.mj_forward(model, state)
-    np.testing.assert_allclose(state.geom_xpos[model.geom(OBSTACLE_NAME.format(1)).id], [0.45, 0.2, 0.25])
+    np.testing.assert_allclose(
+        state.geom_xpos[model.geom(OBSTACLE_NAME.format(1)).id], [0.45, 0.2, 0.25]
+    )
     data["obstacles"][-1]["geoms"] = ["missing"]
-    with pytest.raises(pa.exceptions.SceneError, match="geoms.*'pole'"):
+    with pytest.raises(pa.exceptions.SceneError, match=r"geoms.*'pole'"):
         scene_from_dict(data)

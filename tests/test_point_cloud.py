@@ -20,12 +20,18 @@ def test_distance_gamma_and_normal_from_the_nearest_point(rng):
     d = gaps.min(axis=1) - 0.07
     geometry = pa.ObstacleSet([cloud]).evaluate(x)
     np.testing.assert_allclose(geometry.distance[:, 0], d, atol=1e-12)
-    np.testing.assert_allclose(geometry.gamma[:, 0], np.where(d >= 0, 1 + d / 0.4, 1 / (1 - d / 0.4)))
+    np.testing.assert_allclose(
+        geometry.gamma[:, 0], np.where(d >= 0, 1 + d / 0.4, 1 / (1 - d / 0.4))
+    )
     expected = (x - nearest) / np.linalg.norm(x - nearest, axis=1, keepdims=True)
     np.testing.assert_allclose(geometry.normal[:, 0], expected, atol=1e-12)
     r = x - points.mean(axis=0)
-    np.testing.assert_allclose(geometry.reference_direction[:, 0], r / np.linalg.norm(r, axis=1, keepdims=True))
-    np.testing.assert_allclose(pa.ObstacleSet([cloud]).evaluate(x, inflation=0.1).distance[:, 0], d - 0.1)
+    np.testing.assert_allclose(
+        geometry.reference_direction[:, 0], r / np.linalg.norm(r, axis=1, keepdims=True)
+    )
+    np.testing.assert_allclose(
+        pa.ObstacleSet([cloud]).evaluate(x, inflation=0.1).distance[:, 0], d - 0.1
+    )
 
 
 def test_dense_cloud_on_a_sphere_approximates_the_sphere(rng):
@@ -48,21 +54,26 @@ def test_update_takes_a_new_scan_and_poses_move_the_cloud(rng):
     x = np.array([0.0, 0.0, 0.0])
     np.testing.assert_allclose(obstacles.distance(x)[0], np.linalg.norm(scan, axis=1).min())
     obstacles.set_pose(0, center=cloud.center + [1.0, 0, 0])
-    np.testing.assert_allclose(obstacles.distance(x)[0], np.linalg.norm(scan + [1, 0, 0], axis=1).min())
+    np.testing.assert_allclose(
+        obstacles.distance(x)[0], np.linalg.norm(scan + [1, 0, 0], axis=1).min()
+    )
 
 
 @pytest.mark.parametrize(
     "points", [np.zeros((0, 3)), np.full((3, 3), np.nan), np.zeros(3), [[0.0, np.inf]]]
 )
 def test_empty_or_nan_clouds_raise_naming_points(points):
-    with pytest.raises(InvalidGeometryError, match="^points"):
+    with pytest.raises(InvalidGeometryError, match=r"^points"):
         pa.PointCloud(points)
 
 
 def test_controllers_and_simulate_work_with_clouds(rng):
     wall = np.column_stack([np.full(400, 1.0), rng.uniform(-1, 1, 400), rng.uniform(-1, 1, 400)])
     obstacles = pa.ObstacleSet(
-        [pa.PointCloud(wall, radius=0.05, distance_scaling=0.3), pa.HalfSpace([0, 0, -1.2], [0, 0, 1])]
+        [
+            pa.PointCloud(wall, radius=0.05, distance_scaling=0.3),
+            pa.HalfSpace([0, 0, -1.2], [0, 0, 1]),
+        ]
     )
     assert obstacles.compiled is None
     ds = pa.ModulationAvoider(pa.LinearAttractor([3.0, 0.2, 0.0], max_speed=1.0), obstacles)
@@ -74,4 +85,6 @@ def test_controllers_and_simulate_work_with_clouds(rng):
     assert run.distance.min() > 0.0
     f = ds(x0)
     np.testing.assert_allclose(f, ds(x0, obstacles.evaluate(x0)))
-    np.testing.assert_allclose(controller.force(x0, 0 * x0, f), controller.force(x0, 0 * x0, f, obstacles.evaluate(x0)))
+    np.testing.assert_allclose(
+        controller.force(x0, 0 * x0, f), controller.force(x0, 0 * x0, f, obstacles.evaluate(x0))
+    )

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 import passive_avoid as pa
-from helpers import random_rotation, segment_distance, cylinder_sdf, unit
+from helpers import cylinder_sdf, random_rotation, segment_distance, unit
 from passive_avoid.exceptions import InvalidGeometryError, InvalidParameterError
 
 
@@ -77,7 +77,11 @@ def test_gamma_is_one_on_sampled_inflated_surfaces(rng):
             lo, hi = 0.0, 10.0
             for _ in range(100):
                 mid = 0.5 * (lo + hi)
-                lo, hi = (mid, hi) if obstacles.distance(shape.reference_point + mid * direction)[0] < 0 else (lo, mid)
+                lo, hi = (
+                    (mid, hi)
+                    if obstacles.distance(shape.reference_point + mid * direction)[0] < 0
+                    else (lo, mid)
+                )
             surface = shape.reference_point + lo * direction
             assert abs(obstacles.gamma(surface)[0] - 1.0) < 1e-9
             inside = shape.reference_point + 0.5 * lo * direction
@@ -107,12 +111,16 @@ def test_boundary_gamma_free_space_wall_and_continuity(rng):
     box = pa.Cuboid([0, 0, 1.5], [4, 3, 3], distance_scaling=0.5)
     room = pa.ObstacleSet([pa.Boundary(box)])
     center = np.array([0, 0, 1.5])
-    geometry = room.evaluate(center + np.array([[1.0, 0, 0], [1.9, 0, 0], [2.0, 0, 0], [2.5, 0, 0]]))
+    geometry = room.evaluate(
+        center + np.array([[1.0, 0, 0], [1.9, 0, 0], [2.0, 0, 0], [2.5, 0, 0]])
+    )
     gamma = geometry.gamma[:, 0]
     assert gamma[0] > gamma[1] > 1.0  # free space: Gamma > 1, growing away from the wall
     assert gamma[2] == pytest.approx(1.0, abs=1e-12)  # on the wall
     assert 0 < gamma[3] < 1.0  # in the wall
-    np.testing.assert_allclose(geometry.normal[:, 0], np.broadcast_to([-1.0, 0, 0], (4, 3)), atol=1e-12)
+    np.testing.assert_allclose(
+        geometry.normal[:, 0], np.broadcast_to([-1.0, 0, 0], (4, 3)), atol=1e-12
+    )
     np.testing.assert_allclose(geometry.distance[:, 0], [1.0, 0.1, 0.0, -0.5], atol=1e-12)
     # near the wall ~ 1 + distance / R0 (ray distance; here along the x axis)
     assert gamma[1] == pytest.approx(1 + 0.1 / 0.5 * 2.0 / 1.9, rel=1e-12)
@@ -141,7 +149,12 @@ def test_boundary_keeps_agents_inside_a_room():
 @pytest.mark.parametrize("n", [2, 3])
 def test_inflation_equals_distance_minus_radius_for_euclidean_shapes(rng, n):
     shapes = [
-        pa.Cuboid(rng.uniform(-1, 1, n), rng.uniform(0.3, 1, n), rotation=random_rotation(rng, n), margin=0.1),
+        pa.Cuboid(
+            rng.uniform(-1, 1, n),
+            rng.uniform(0.3, 1, n),
+            rotation=random_rotation(rng, n),
+            margin=0.1,
+        ),
         pa.Cuboid(rng.uniform(-1, 1, n), rng.uniform(0.5, 1, n), margin=-0.1),
         pa.Capsule(rng.uniform(-1, 1, n), rng.uniform(-1, 1, n), 0.2, margin=0.05),
         pa.HalfSpace(rng.uniform(-1, 1, n), unit(rng, n)),
@@ -160,8 +173,10 @@ def test_inflation_equals_distance_minus_radius_for_euclidean_shapes(rng, n):
     np.testing.assert_allclose(grown.gamma[far], expected[far], rtol=1e-12)
     np.testing.assert_allclose(grown.normal[far], plain.normal[far], atol=1e-9)
     # a scalar is the same radius for every point
-    np.testing.assert_array_equal(obstacles.evaluate(x, inflation=0.2).gamma,
-                                  obstacles.evaluate(x, inflation=np.full(400, 0.2)).gamma)
+    np.testing.assert_array_equal(
+        obstacles.evaluate(x, inflation=0.2).gamma,
+        obstacles.evaluate(x, inflation=np.full(400, 0.2)).gamma,
+    )
 
 
 def test_inflation_of_ray_shapes_and_boundaries_reads_as_a_larger_margin(rng):
@@ -169,29 +184,44 @@ def test_inflation_of_ray_shapes_and_boundaries_reads_as_a_larger_margin(rng):
     ellipsoid = pa.Ellipsoid([0, 0, 0], [1.0, 0.5, 0.8], margin=0.1)
     grown = pa.Ellipsoid([0, 0, 0], [1.0, 0.5, 0.8], margin=0.3)
     x = rng.uniform(-3, 3, (300, n))
-    np.testing.assert_allclose(pa.ObstacleSet([ellipsoid]).evaluate(x, inflation=0.2).gamma,
-                               pa.ObstacleSet([grown]).gamma(x), rtol=1e-12)
+    np.testing.assert_allclose(
+        pa.ObstacleSet([ellipsoid]).evaluate(x, inflation=0.2).gamma,
+        pa.ObstacleSet([grown]).gamma(x),
+        rtol=1e-12,
+    )
     sphere = pa.ObstacleSet([pa.Ellipsoid([0, 0, 0], [0.5, 0.5, 0.5])])
-    np.testing.assert_allclose(sphere.distance(x, ) - 0.2, sphere.evaluate(x, inflation=0.2).distance, atol=1e-12)
+    np.testing.assert_allclose(
+        sphere.distance(
+            x,
+        )
+        - 0.2,
+        sphere.evaluate(x, inflation=0.2).distance,
+        atol=1e-12,
+    )
     # a boundary shrinks: the same as a boundary with that margin, while it fits
     box = pa.Cuboid([0, 0, 0], [4, 3, 2], margin=0.1)
     room = pa.ObstacleSet([pa.Boundary(box)])
     smaller = pa.ObstacleSet([pa.Boundary(box, margin=0.25)])
     inside = rng.uniform(-1.5, 1.5, (200, 3)) * [1, 0.7, 0.5]
-    np.testing.assert_allclose(room.evaluate(inside, inflation=0.25).gamma, smaller.gamma(inside), rtol=1e-12)
-    np.testing.assert_allclose(room.evaluate(inside, inflation=0.25).distance,
-                               room.distance(inside) - 0.25, atol=1e-12)
+    np.testing.assert_allclose(
+        room.evaluate(inside, inflation=0.25).gamma, smaller.gamma(inside), rtol=1e-12
+    )
+    np.testing.assert_allclose(
+        room.evaluate(inside, inflation=0.25).distance, room.distance(inside) - 0.25, atol=1e-12
+    )
     # a sphere larger than the room: finite, continuous in the radius
     big = room.evaluate(inside, inflation=np.full(200, 5.0))
     assert np.all(np.isfinite(big.gamma)) and np.all(big.gamma > 0)
 
 
 def test_inflation_in_the_fused_avoidance_and_force_kernels(rng):
-    obstacles = pa.ObstacleSet([
-        pa.Cuboid([1, 0, 0], [0.4, 0.4, 0.4], margin=0.05, distance_scaling=0.3),
-        pa.Capsule([0, 1, 0], [0, 1, 1], 0.1, distance_scaling=0.3),
-        pa.HalfSpace([0, 0, -0.5], [0, 0, 1]),
-    ])
+    obstacles = pa.ObstacleSet(
+        [
+            pa.Cuboid([1, 0, 0], [0.4, 0.4, 0.4], margin=0.05, distance_scaling=0.3),
+            pa.Capsule([0, 1, 0], [0, 1, 1], 0.1, distance_scaling=0.3),
+            pa.HalfSpace([0, 0, -0.5], [0, 0, 1]),
+        ]
+    )
     ds = pa.ModulationAvoider(pa.LinearAttractor([3, 0, 0]), obstacles)
     controller = pa.ObstacleAwareController(obstacles, 160, 64, 16)
     x = rng.uniform(-1, 1, (20, 3))
@@ -201,7 +231,9 @@ def test_inflation_in_the_fused_avoidance_and_force_kernels(rng):
     f = ds(x, inflation=radii)
     np.testing.assert_allclose(f, ds(x, geometry), rtol=1e-12, atol=1e-12)
     force = controller.force(x, xdot, f, inflation=radii)
-    np.testing.assert_allclose(force, controller.force(x, xdot, f, geometry), rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(
+        force, controller.force(x, xdot, f, geometry), rtol=1e-12, atol=1e-12
+    )
     assert not np.allclose(f, ds(x))
     np.testing.assert_array_equal(ds(x, inflation=np.zeros(20)), ds(x))
     with pytest.raises(InvalidParameterError, match="inflation"):

@@ -124,8 +124,7 @@ class ModulationAvoider(ValidationPolicy, VelocityField):
         radii = None if inflation is None else as_inflation(inflation, x.shape[:-1])
         if geometry is not None and radii is not None:
             raise InvalidParameterError(
-                "inflation: give it to obstacles.evaluate(x, inflation=...) when passing "
-                "geometry"
+                "inflation: give it to obstacles.evaluate(x, inflation=...) when passing geometry"
             )
         if geometry is None and self._kernel_inputs[0] is None:
             if check:
@@ -136,7 +135,9 @@ class ModulationAvoider(ValidationPolicy, VelocityField):
             return self._from_geometry(x, xs, geometry, check)
         return self._avoid_rows(xs, check, radii).reshape(x.shape)
 
-    def _avoid_rows(self, xs: np.ndarray, check: bool, radii: np.ndarray | None = None) -> np.ndarray:
+    def _avoid_rows(
+        self, xs: np.ndarray, check: bool, radii: np.ndarray | None = None
+    ) -> np.ndarray:
         """The fused kernel on ``(M, N)`` rows (``radii``: validated ``(M,)`` inflation)."""
         m = xs.shape[0]
         out = np.empty_like(xs)

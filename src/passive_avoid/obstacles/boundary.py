@@ -3,8 +3,6 @@ reachable workspace box)."""
 
 from __future__ import annotations
 
-from typing import Any
-
 import numpy as np
 
 from .._core import BOUNDARY, inflated_shape
@@ -43,9 +41,7 @@ class Boundary(Obstacle):
 
     def __init__(self, shape: Obstacle, *, margin: float = 0.0) -> None:
         if not isinstance(shape, Obstacle):
-            raise InvalidGeometryError(
-                f"shape: expected an Obstacle, got {type(shape).__name__}"
-            )
+            raise InvalidGeometryError(f"shape: expected an Obstacle, got {type(shape).__name__}")
         if isinstance(shape, Boundary) or not shape.is_bounded or shape.kind < 0:
             raise InvalidGeometryError(
                 f"shape: a boundary needs a bounded shape (ellipsoid, box, capsule, cylinder, "

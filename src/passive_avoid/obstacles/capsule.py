@@ -67,8 +67,7 @@ class Capsule(Obstacle):
         check_lengths(inflated, "margin", "radius + margin")
         if signed_distance_at(self, self.reference_point) >= 0:
             raise InvalidGeometryError(
-                f"reference_point: {self._reference} must lie strictly inside the inflated "
-                "capsule"
+                f"reference_point: {self._reference} must lie strictly inside the inflated capsule"
             )
 
     @property

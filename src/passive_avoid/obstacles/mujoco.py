@@ -1,7 +1,8 @@
 """Obstacles from a MuJoCo scene: geoms mapped to shapes, poses refreshed each step.
 
-Imports :mod:`mujoco` only when a function is called (``import passive_avoid`` never
-imports it). Geom types map to shapes: ``box`` -> :class:`Cuboid`, ``sphere`` and
+Reads the ``MjModel`` / ``MjData`` it is given and never imports :mod:`mujoco`
+itself (``import passive_avoid`` does not import it). Geom types map to shapes:
+``box`` -> :class:`Cuboid`, ``sphere`` and
 ``ellipsoid`` -> :class:`Ellipsoid`, ``capsule`` -> :class:`Capsule`, ``cylinder`` ->
 :class:`Cylinder`, ``plane`` -> :class:`HalfSpace`, at the pose ``geom_xpos`` /
 ``geom_xmat`` and with the velocity of ``mj_objectVelocity``. The shapes' local frames are
@@ -27,6 +28,9 @@ from .obstacle_set import ObstacleSet
 
 #: MuJoCo geom types that map to a shape.
 SUPPORTED_GEOMS = ("box", "sphere", "ellipsoid", "capsule", "cylinder", "plane")
+#: MuJoCo's geom type codes (``mjtGeom``), stable across its versions.
+GEOM_TYPES = {0: "plane", 1: "hfield", 2: "sphere", 3: "capsule", 4: "ellipsoid",
+              5: "cylinder", 6: "box", 7: "mesh", 8: "sdf"}  # fmt: skip
 
 
 class MujocoSource(NamedTuple):
@@ -47,10 +51,9 @@ class MujocoSource(NamedTuple):
                         data.geom_xpos, data.geom_xmat, data.cvel, data.subtree_com)  # fmt: skip
 
 
-def _names(model: Any, kind: Any, count: int) -> list[str | None]:
-    import mujoco
-
-    return [mujoco.mj_id2name(model, kind, i) for i in range(count)]
+def _names(view: Any, count: int) -> list[str | None]:
+    """Names of ``model.geom(i)`` / ``model.body(i)`` (``None`` for unnamed ones)."""
+    return [view(i).name or None for i in range(count)]
 
 
 def _listing(names: list[str | None]) -> str:
@@ -84,33 +87,28 @@ def _subtree(model: Any, root: int) -> set[int]:
 
 
 def _shape(model: Any, data: Any, geom: int, name: str, common: dict[str, Any]) -> Obstacle:
-    import mujoco
-
-    kind = int(model.geom_type[geom])
+    """The shape of geom ``geom`` at its pose (velocities are filled in afterwards)."""
+    kind = GEOM_TYPES.get(int(model.geom_type[geom]), f"type {int(model.geom_type[geom])}")
     size = np.array(model.geom_size[geom], dtype=np.float64)
     center = np.array(data.geom_xpos[geom], dtype=np.float64)
     rotation = np.array(data.geom_xmat[geom], dtype=np.float64).reshape(3, 3)
-    velocity = np.zeros(6)
-    mujoco.mj_objectVelocity(model, data, mujoco.mjtObj.mjOBJ_GEOM, geom, velocity, 0)
-    moving = dict(linear_velocity=velocity[3:], angular_velocity=velocity[:3], **common)
-    geom_types = mujoco.mjtGeom
-    if kind == geom_types.mjGEOM_BOX:
-        return Cuboid(center, 2.0 * size, rotation=rotation, **moving)
-    if kind == geom_types.mjGEOM_SPHERE:
-        return Ellipsoid(center, np.full(3, size[0]), rotation=rotation, **moving)
-    if kind == geom_types.mjGEOM_ELLIPSOID:
-        return Ellipsoid(center, size, rotation=rotation, **moving)
+    if kind == "box":
+        return Cuboid(center, 2.0 * size, rotation=rotation, **common)
+    if kind == "sphere":
+        return Ellipsoid(center, np.full(3, size[0]), rotation=rotation, **common)
+    if kind == "ellipsoid":
+        return Ellipsoid(center, size, rotation=rotation, **common)
     axis = rotation[:, 2]
-    if kind == geom_types.mjGEOM_CAPSULE:
+    if kind == "capsule":
         shape: Obstacle = Capsule(
-            center - size[1] * axis, center + size[1] * axis, size[0], **moving
+            center - size[1] * axis, center + size[1] * axis, size[0], **common
         )
-    elif kind == geom_types.mjGEOM_CYLINDER:
-        shape = Cylinder(center, axis, size[0], size[1], **moving)
-    elif kind == geom_types.mjGEOM_PLANE:
-        shape = HalfSpace(center, axis, **moving)
+    elif kind == "cylinder":
+        shape = Cylinder(center, axis, size[0], size[1], **common)
+    elif kind == "plane":
+        shape = HalfSpace(center, axis, **common)
     else:
-        type_name = mujoco.mjtGeom(kind).name.removeprefix("mjGEOM_").lower()
+        type_name = kind
         raise InvalidGeometryError(
             f"geoms: geom {name!r} is a {type_name}, which has no obstacle shape; supported "
             f"geom types: {', '.join(SUPPORTED_GEOMS)}"
@@ -153,10 +151,8 @@ def from_mujoco(
         InvalidGeometryError: a selected geom of a type with no shape (mesh, height field,
             ...); the message lists the supported types.
     """
-    import mujoco
-
-    geom_names = _names(model, mujoco.mjtObj.mjOBJ_GEOM, model.ngeom)
-    body_names = _names(model, mujoco.mjtObj.mjOBJ_BODY, model.nbody)
+    geom_names = _names(model.geom, model.ngeom)
+    body_names = _names(model.body, model.nbody)
     selected: list[int] = []
     if geoms is not None:
         selected += _ids(geoms, geom_names, "geom", "geoms")
@@ -175,9 +171,7 @@ def from_mujoco(
         ]
     selected = sorted(set(selected))
     common = dict(margin=margin, distance_scaling=distance_scaling)
-    obstacles = [
-        _shape(model, data, g, geom_names[g] or f"#{g}", common) for g in selected
-    ]
+    obstacles = [_shape(model, data, g, geom_names[g] or f"#{g}", common) for g in selected]
     bodies_of = [int(model.geom_bodyid[g]) for g in selected]
     dynamic = [
         row
@@ -192,7 +186,16 @@ def from_mujoco(
         roots=np.array([int(model.body_rootid[bodies_of[r]]) for r in dynamic], dtype=np.int64),
         names=tuple(geom_names[g] for g in selected),
     )
-    result._link_rows(result._mujoco.rows)
+    # velocities of every geom from cvel, as mj_objectVelocity computes them
+    every = np.arange(len(selected), dtype=np.int64)
+    MujocoSource(
+        every,
+        np.array(selected, dtype=np.int64),
+        np.array(bodies_of, dtype=np.int64),
+        np.array([int(model.body_rootid[b]) for b in bodies_of], dtype=np.int64),
+    ).update(result, data)
+    result._link_rows(every)
+    result._moving = result._moving or any(o.is_moving for o in obstacles)
     return result
 
 

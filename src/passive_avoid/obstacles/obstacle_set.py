@@ -224,7 +224,9 @@ class ObstacleSet:
         radii = None if inflation is None else as_inflation(inflation, points.shape[:-1])
         return self._evaluate(points, radii)
 
-    def _evaluate(self, points: np.ndarray, inflation: np.ndarray | None = None) -> ObstacleGeometry:
+    def _evaluate(
+        self, points: np.ndarray, inflation: np.ndarray | None = None
+    ) -> ObstacleGeometry:
         """``evaluate`` on validated points; ``inflation``: validated ``(M,)`` radii."""
         batch = points.shape[:-1]
         xs = flat(points)
@@ -392,7 +394,9 @@ class ObstacleSet:
         n = self._dimension
         rows = np.asarray(indices)
         if rows.ndim != 1 or rows.dtype.kind not in "iu":
-            raise ShapeError(f"indices: expected a 1-D array of obstacle indices, got {describe(indices)}")
+            raise ShapeError(
+                f"indices: expected a 1-D array of obstacle indices, got {describe(indices)}"
+            )
         count = len(self._obstacles)
         if rows.size and (rows.min() < -count or rows.max() >= count):
             raise InvalidParameterError(f"indices: must be in -{count}..{count - 1}")

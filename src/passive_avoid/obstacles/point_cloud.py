@@ -89,8 +89,7 @@ class PointCloud(Obstacle):
             )
         if not 2 <= cloud.shape[1] <= MAX_DIMENSION or dimension not in (None, cloud.shape[1]):
             raise ShapeError(
-                f"points: expected points of dimension {dimension or '2..'}, got "
-                f"{cloud.shape[1]}"
+                f"points: expected points of dimension {dimension or '2..'}, got {cloud.shape[1]}"
             )
         if not np.all(np.abs(cloud) <= 1e150):
             raise InvalidGeometryError("points: contain NaN, infinite or huge values")

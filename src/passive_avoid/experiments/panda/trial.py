@@ -20,8 +20,8 @@ from ...robots.panda.model import add_obstacle, panda_spec
 from ...robots.panda.posture import posture_toward
 from ...robots.panda.task_control import TaskSpaceController
 from ..scenes import PandaScene
-from ..scenes.reader import _relative_path, build_obstacles, mjcf_obstacles
 from ..scenes.panda import Condition
+from ..scenes.reader import _relative_path, build_obstacles, mjcf_obstacles
 from .metrics import TrialLog, TrialMetrics, trial_metrics
 from .push import TrialDraw
 

@@ -15,9 +15,9 @@ from __future__ import annotations
 import copy
 import inspect
 import re
-from pathlib import Path
 from collections.abc import Callable
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -258,7 +258,9 @@ def mjcf_obstacles(table: Table, dimension: int) -> ObstacleSet:
     try:
         import mujoco
     except ImportError as error:
-        raise table.error("type", "'mjcf' needs MuJoCo: pip install 'passive-avoid[sim]'") from error
+        raise table.error(
+            "type", "'mjcf' needs MuJoCo: pip install 'passive-avoid[sim]'"
+        ) from error
     try:
         model = mujoco.MjModel.from_xml_path(str(path))
     except (ValueError, OSError) as error:
