@@ -377,4 +377,8 @@ def test_outputs_near_new_shapes_are_finite_bounded_and_continuous(scene, gains)
     change = np.linalg.norm(f_near - f, axis=-1)
     references = np.array([o.reference_point for o in obstacles])
     away = np.linalg.norm(x[:, None] - references[None], axis=-1).min(axis=1) > 1e-3
+    # ... and outside overlaps: inside several obstacles the weights are equal shares,
+    # which switch when a point enters one more (the combination's reading, not a shape's)
+    near = np.maximum(geometry.gamma, obstacles.gamma(x + step)) <= 1.0 + 1e-6
+    away &= near.sum(axis=-1) <= 1
     assert np.all(change[away] <= 1e-3 * (1.0 + np.linalg.norm(f[away], axis=-1)))
