@@ -43,6 +43,7 @@ from ._kernels import (
     TRAPEZOID,
     avoid,
     base_velocities,
+    body_forces,
     box_signed_distance,
     closed_loop_step,
     damping_matrices,
@@ -58,6 +59,7 @@ from ._kernels import (
     mujoco_rows,
     obstacle_velocities,
     set_rows,
+    whole_arm,
 )
 
 __all__ = [
@@ -94,6 +96,7 @@ __all__ = [
     "TRAPEZOID",
     "avoid",
     "base_velocities",
+    "body_forces",
     "box_signed_distance",
     "closed_loop_step",
     "damping_matrices",
@@ -109,4 +112,5 @@ __all__ = [
     "mujoco_rows",
     "obstacle_velocities",
     "set_rows",
+    "whole_arm",
 ]

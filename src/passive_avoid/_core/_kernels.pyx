@@ -99,6 +99,21 @@ cdef extern from "kernels.h" nogil:
                       const double *xdot, const double *f, const int64_t *kinds,
                       const double *params, const double *inflation,
                       const double *controller, int check, double *out)
+    int64_t pa_body_forces(int64_t m, int64_t n, int64_t k, int64_t stride,
+                           const double *points, const double *xdot, const double *nominal,
+                           const int64_t *kinds, const double *params,
+                           const double *inflation, int moving, int tail_effect,
+                           const double *controller, int check, double *f_out, double *out,
+                           double *scalars)
+    int64_t pa_whole_arm(int64_t s, int64_t j, int64_t k, int64_t stride,
+                         const int64_t *bodies, const double *centers, const double *radii,
+                         const int64_t *links, const double *xpos, const double *xmat,
+                         const int64_t *joints, const double *axis, const double *anchor,
+                         const double *mask, const double *qdot, const double *qdot_d,
+                         const int64_t *kinds, const double *params, int moving,
+                         int tail_effect, const double *controller, int average,
+                         double *position, double *velocity, double *nominal, double *f,
+                         double *force, double *scalars, double *jacobian, double *torque)
     int64_t pa_forces_from_geometry(int64_t m, int64_t n, int64_t k, const double *gamma,
                                     const double *normal, const double *f,
                                     const double *xdot, const double *controller,
@@ -645,6 +660,113 @@ def forces(Py_ssize_t count, points, xdot, f, kinds, params, controller, bint ch
             status = pa_forces(m, n, k, dim(&a, 4, 1), data(&a, 0), data(&a, 1), data(&a, 2),
                                int_data(&a, 3), data(&a, 4), radii, data(&a, 5), check,
                                data(&a, 6))
+    finally:
+        release(&a)
+    return done(status)
+
+
+def body_forces(points, xdot, nominal, kinds, params, inflation, bint moving,
+                bint tail_effect, controller, bint check, f_out, out, scalars):
+    """Whole-arm control points: geometry of the obstacles grown by each point's radius
+    ``inflation (M,)``, the modulation of ``nominal (M, N)`` into ``f_out (M, N)`` and the
+    obstacle damping force ``w D_o (f - xdot)`` into ``out (M, N)``; ``scalars (M, 2)`` =
+    ``w, Gamma``. Returns the index (0 ``x``, 1 ``xdot``, 2 ``nominal``) of an input with
+    non-finite values when ``check`` is set, else -1."""
+    cdef Arrays a
+    a.count = 0
+    cdef int64_t status
+    cdef Py_ssize_t m, n, k
+    try:
+        take(&a, points, 2, b'd', False, "points")
+        take(&a, xdot, 2, b'd', False, "xdot")
+        take(&a, nominal, 2, b'd', False, "nominal")
+        take(&a, kinds, 1, b'q', False, "kinds")
+        take(&a, params, 2, b'd', False, "params")
+        take(&a, inflation, 1, b'd', False, "inflation")
+        take(&a, controller, 1, b'd', False, "controller")
+        take(&a, f_out, 2, b'd', True, "f_out")
+        take(&a, out, 2, b'd', True, "out")
+        take(&a, scalars, 2, b'd', True, "scalars")
+        m, n, k = dim(&a, 0, 0), dim(&a, 0, 1), dim(&a, 3, 0)
+        obstacles_fit(&a, 3, 4, n)
+        need(shaped(&a, 1, m, n) and shaped(&a, 2, m, n) and shaped(&a, 7, m, n)
+             and shaped(&a, 8, m, n), "states")
+        need(shaped(&a, 5, m), "inflation")
+        need(shaped(&a, 9, m, 2), "scalars")
+        need(dim(&a, 6, 0) >= PA_N_PARAMETERS, "controller parameters")
+        with nogil:
+            status = pa_body_forces(m, n, k, dim(&a, 4, 1), data(&a, 0), data(&a, 1),
+                                    data(&a, 2), int_data(&a, 3), data(&a, 4), data(&a, 5),
+                                    moving, tail_effect, data(&a, 6), check, data(&a, 7),
+                                    data(&a, 8), data(&a, 9))
+    finally:
+        release(&a)
+    return done(status)
+
+
+def whole_arm(bodies, centers, radii, links, xpos, xmat, joints, axis, anchor, mask, qdot,
+              qdot_d, kinds, params, bint moving, bint tail_effect, controller, bint average,
+              position, velocity, nominal, f, force, scalars, jacobian, torque):
+    """The whole-arm body term at one arm state (``whole_arm.h``): S spheres (``bodies
+    (S,)`` int64 rows of ``xpos (B, 3)``, ``xmat (B, 9)``; ``centers (S, 3)``; ``radii
+    (S,)``; ``links (S,)`` int64 in 0..S-1), J hinges (``joints (J,)`` int64 rows of ``axis``
+    and ``anchor (nj, 3)``; ``mask (S, J)``), ``qdot``, ``qdot_d (J,)``. Writes
+    ``position, velocity, nominal, f, force (S, 3)``, ``scalars (S, 3)`` = ``w, Gamma, c``,
+    ``jacobian (S, 3, J)`` and ``torque (J,)``. Returns -1."""
+    cdef Arrays a
+    a.count = 0
+    cdef int64_t status
+    cdef Py_ssize_t s, j, k, i
+    try:
+        take(&a, bodies, 1, b'q', False, "bodies")
+        take(&a, centers, 2, b'd', False, "centers")
+        take(&a, radii, 1, b'd', False, "radii")
+        take(&a, links, 1, b'q', False, "links")
+        take(&a, xpos, 2, b'd', False, "xpos")
+        take(&a, xmat, 2, b'd', False, "xmat")
+        take(&a, joints, 1, b'q', False, "joints")
+        take(&a, axis, 2, b'd', False, "axis")
+        take(&a, anchor, 2, b'd', False, "anchor")
+        take(&a, mask, 2, b'd', False, "mask")
+        take(&a, qdot, 1, b'd', False, "qdot")
+        take(&a, qdot_d, 1, b'd', False, "qdot_d")
+        take(&a, kinds, 1, b'q', False, "kinds")
+        take(&a, params, 2, b'd', False, "params")
+        take(&a, controller, 1, b'd', False, "controller")
+        take(&a, position, 2, b'd', True, "position")
+        take(&a, velocity, 2, b'd', True, "velocity")
+        take(&a, nominal, 2, b'd', True, "nominal")
+        take(&a, f, 2, b'd', True, "f")
+        take(&a, force, 2, b'd', True, "force")
+        take(&a, scalars, 2, b'd', True, "scalars")
+        take(&a, jacobian, 3, b'd', True, "jacobian")
+        take(&a, torque, 1, b'd', True, "torque")
+        s, j, k = dim(&a, 0, 0), dim(&a, 6, 0), dim(&a, 12, 0)
+        need(shaped(&a, 1, s, 3) and shaped(&a, 2, s) and shaped(&a, 3, s), "spheres")
+        need(dim(&a, 4, 1) == 3 and dim(&a, 5, 1) == 9 and dim(&a, 4, 0) == dim(&a, 5, 0),
+             "xpos, xmat")
+        need(dim(&a, 7, 1) == 3 and dim(&a, 8, 1) == 3 and dim(&a, 7, 0) == dim(&a, 8, 0),
+             "axis, anchor")
+        need(shaped(&a, 9, s, j) and shaped(&a, 10, j) and shaped(&a, 11, j), "mask, qdot")
+        obstacles_fit(&a, 12, 13, 3)
+        need(dim(&a, 14, 0) >= PA_N_PARAMETERS, "controller parameters")
+        for i in range(15, 20):
+            need(shaped(&a, i, s, 3), "outputs")
+        need(shaped(&a, 20, s, 3) and shaped(&a, 21, s, 3, j) and shaped(&a, 22, j),
+             "outputs")
+        for i in range(s):  # indices into the model's arrays
+            need(0 <= (<const int64_t *>int_data(&a, 0))[i] < dim(&a, 4, 0), "bodies")
+            need(0 <= (<const int64_t *>int_data(&a, 3))[i] < s, "links")
+        for i in range(j):
+            need(0 <= (<const int64_t *>int_data(&a, 6))[i] < dim(&a, 7, 0), "joints")
+        with nogil:
+            status = pa_whole_arm(s, j, k, dim(&a, 13, 1), int_data(&a, 0), data(&a, 1),
+                                  data(&a, 2), int_data(&a, 3), data(&a, 4), data(&a, 5),
+                                  int_data(&a, 6), data(&a, 7), data(&a, 8), data(&a, 9),
+                                  data(&a, 10), data(&a, 11), int_data(&a, 12), data(&a, 13),
+                                  moving, tail_effect, data(&a, 14), average, data(&a, 15),
+                                  data(&a, 16), data(&a, 17), data(&a, 18), data(&a, 19),
+                                  data(&a, 20), data(&a, 21), data(&a, 22))
     finally:
         release(&a)
     return done(status)

@@ -189,6 +189,48 @@ PA_INLINE void pa_damping_force(const double *gamma, const double *normal, int64
     }
 }
 
+/* The obstacle part of eq:damping_summation at one state, w D_o (f - xdot), norm-capped at
+ * params[MAX_FORCE]: the force of a whole-arm control point (a body sphere), whose
+ * velocity-following part belongs to the TCP's law. D_o (eq:obstacle_damping_values, with
+ * the leaving compliance of eq:leaving_compliance) is SPD and w >= 0, so the point's
+ * power xdot^T F obeys eq:passivity_condition with the damping w D_o. Returns w (the
+ * danger weight, eq:weight_function) and writes Gamma = min_o Gamma_o into *gamma_min. */
+PA_INLINE double pa_obstacle_damping_force(const double *gamma, const double *normal,
+                                           int64_t k, const double *f, const double *xdot,
+                                           const double *params, double *weights,
+                                           double *basis, double *out, double *gamma_min,
+                                           int64_t n) {
+    const double *q_1 = PA_ROW(basis, PA_Q1, n);
+    const double *h = PA_ROW(basis, PA_H, n);
+    pa_damping r =
+        pa_damping_coefficients(gamma, normal, k, f, xdot, params, weights, basis, n);
+    *gamma_min = r.gamma_min;
+    if (!(r.w > 0.0)) {
+        for (int64_t i = 0; i < n; i++) out[i] = 0.0;
+        return 0.0;
+    }
+    double e1 = 0.0;
+    double eh = 0.0;
+    for (int64_t i = 0; i < n; i++) {
+        double e = f[i] - xdot[i];
+        e1 += q_1[i] * e;
+        eh += h[i] * e;
+    }
+    double norm2 = 0.0;
+    for (int64_t i = 0; i < n; i++) {
+        double value =
+            r.w * (r.s_cb * (f[i] - xdot[i]) + r.c_o * e1 * q_1[i] + r.d_o * eh * h[i]);
+        out[i] = value;
+        norm2 += value * value;
+    }
+    double cap = params[PA_MAX_FORCE];
+    if (norm2 > cap * cap) {
+        double scale = cap / sqrt(norm2);
+        for (int64_t i = 0; i < n; i++) out[i] *= scale;
+    }
+    return r.w;
+}
+
 /* out (N, N) = a I + b q_f q_f^T + c q_1 q_1^T + d h h^T. */
 PA_INLINE void pa_assemble(double a, double b, double c, double d, const double *basis,
                            double *out, int64_t n) {

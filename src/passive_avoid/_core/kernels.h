@@ -21,6 +21,7 @@
 #include "modulation.h"
 #include "point_mass.h"
 #include "shapes.h"
+#include "whole_arm.h"
 
 #ifdef _OPENMP
 #define PA_OPENMP 1
@@ -238,6 +239,122 @@ static int64_t pa_forces(int64_t m, int64_t n, int64_t k, int64_t stride, const 
         free(geometry);
     });
     return pa_failed ? PA_NO_MEMORY : -1;
+}
+
+/* Scratch doubles of pa_body_point for K obstacles in N dimensions. */
+#define PA_BODY_SCRATCH(k, n) (PA_WORK_ROWS * (n) + 3 * (k) + 3 * (k) * (n) + ((k) + 3) * (n) + 3 * (n))
+
+/* One whole-arm control point (a body sphere of radius `radius` at x moving at xdot): the
+ * geometry of the obstacles grown by the radius, the modulation (eq:modulated_ds, in the
+ * obstacles' frames when `moving`) of its nominal velocity into the avoiding velocity f
+ * (f_out), and the obstacle damping force w D_o (f - xdot) (out). Writes Gamma into
+ * *gamma_min and returns w. `scratch` holds PA_BODY_SCRATCH(k, n) doubles. */
+PA_INLINE double pa_body_point(const double *x, const double *xdot, const double *nominal,
+                               double radius, const int64_t *kinds, const double *params,
+                               int64_t stride, int64_t k, int moving, int tail_effect,
+                               const double *controller, double *scratch, double *f_out,
+                               double *out, double *gamma_min, int64_t n) {
+    double *gamma = scratch + PA_WORK_ROWS * n;
+    double *distance = gamma + k;
+    double *weights = distance + k;
+    double *normal = weights + k;
+    double *ref_dir = normal + k * n;
+    double *velocity = ref_dir + k * n;
+    double *work = velocity + k * n;
+    double *basis = work + (k + 3) * n;
+    double *base = work + (k + 2) * n;
+    for (int64_t i = 0; i < n; i++) base[i] = nominal[i];
+    pa_evaluate_point(x, kinds, params, stride, k, scratch, gamma, normal, ref_dir, distance,
+                      radius, n);
+    if (moving) {
+        for (int64_t o = 0; o < k; o++) pa_body_velocity(x, params + o * stride, velocity + o * n, n);
+    }
+    pa_modulate_point(gamma, normal, ref_dir, velocity, moving, tail_effect, k, weights, work,
+                      f_out, n);
+    return pa_obstacle_damping_force(gamma, normal, k, f_out, xdot, controller, weights, basis,
+                                     out, gamma_min, n);
+}
+
+/* pa_body_point at M points (`inflation (M)` their radii); scalars (M, 2) = w, Gamma. With
+ * `check`, returns the index (0 x, 1 xdot, 2 nominal) of an input with bad values, else -1. */
+static int64_t pa_body_forces(int64_t m, int64_t n, int64_t k, int64_t stride,
+                              const double *points, const double *xdot, const double *nominal,
+                              const int64_t *kinds, const double *params,
+                              const double *inflation, int moving, int tail_effect,
+                              const double *controller, int check, double *f_out,
+                              double *out, double *scalars) {
+    if (check) {
+        int64_t bad = pa_first_bad_state(points, xdot, nominal, m * n);
+        if (bad >= 0) return bad;
+    }
+    int pa_failed = 0;
+    PA_FOR_CHUNKS(m, {
+        double *scratch = pa_scratch(PA_BODY_SCRATCH(k, n));
+        if (!scratch) {
+            pa_failed |= 1;
+            continue;
+        }
+        for (int64_t p = PA_FIRST(c); p < PA_LAST(c, m); p++) {
+            scalars[2 * p] = pa_body_point(points + p * n, xdot + p * n, nominal + p * n,
+                                           PA_INFLATION(inflation, p), kinds, params, stride, k,
+                                           moving, tail_effect, controller, scratch,
+                                           f_out + p * n, out + p * n, scalars + 2 * p + 1, n);
+        }
+        free(scratch);
+    });
+    return pa_failed ? PA_NO_MEMORY : -1;
+}
+
+/* The whole-arm body term at one arm state (see whole_arm.h): S spheres with radii
+ * `radii (S)` and link groups `links (S)` (values 0..S-1), the joint velocities qdot (J)
+ * and nominal joint velocities qdot_d (J). Outputs: position, velocity, nominal, f, force
+ * (S, 3) (force = c_i F_i), scalars (S, 3) = w, Gamma, c; jacobian (S, 3, J); torque (J).
+ * Returns PA_NO_MEMORY if scratch could not be allocated, else -1 (inputs are not scanned:
+ * they come from the simulator). */
+static int64_t pa_whole_arm(int64_t s, int64_t j, int64_t k, int64_t stride,
+                            const int64_t *bodies, const double *centers, const double *radii,
+                            const int64_t *links, const double *xpos, const double *xmat,
+                            const int64_t *joints, const double *axis, const double *anchor,
+                            const double *mask, const double *qdot, const double *qdot_d,
+                            const int64_t *kinds, const double *params, int moving,
+                            int tail_effect, const double *controller, int average,
+                            double *position, double *velocity, double *nominal, double *f,
+                            double *force, double *scalars, double *jacobian, double *torque) {
+    double *scratch = pa_scratch(PA_BODY_SCRATCH(k, 3) + s);
+    if (!scratch) return PA_NO_MEMORY;
+    double *link_weight = scratch + PA_BODY_SCRATCH(k, 3);
+    pa_sphere_kinematics(s, j, bodies, centers, xpos, xmat, joints, axis, anchor, mask,
+                         position, jacobian);
+    for (int64_t i = 0; i < s; i++) link_weight[i] = 0.0;
+    for (int64_t i = 0; i < s; i++) {
+        const double *jac = jacobian + 3 * j * i;
+        for (int64_t a = 0; a < 3; a++) {
+            double v = 0.0, u = 0.0;
+            for (int64_t q = 0; q < j; q++) {
+                v += jac[a * j + q] * qdot[q];
+                u += jac[a * j + q] * qdot_d[q];
+            }
+            velocity[3 * i + a] = v;
+            nominal[3 * i + a] = u;
+        }
+        double w = pa_body_point(position + 3 * i, velocity + 3 * i, nominal + 3 * i, radii[i],
+                                 kinds, params, stride, k, moving, tail_effect, controller,
+                                 scratch, f + 3 * i, force + 3 * i, scalars + 3 * i + 1, 3);
+        scalars[3 * i] = w;
+        link_weight[links[i]] += w;
+    }
+    for (int64_t q = 0; q < j; q++) torque[q] = 0.0;
+    for (int64_t i = 0; i < s; i++) {
+        double total = link_weight[links[i]];
+        double share = average ? (total > 0.0 ? scalars[3 * i] / total : 0.0) : 1.0;
+        scalars[3 * i + 2] = share;
+        double *F = force + 3 * i;
+        for (int64_t a = 0; a < 3; a++) F[a] *= share;
+        const double *jac = jacobian + 3 * j * i;
+        for (int64_t q = 0; q < j; q++) torque[q] += jac[q] * F[0] + jac[j + q] * F[1] + jac[2 * j + q] * F[2];
+    }
+    free(scratch);
+    return -1;
 }
 
 /* pa_damping_force on precomputed geometry gamma (M, K), normal (M, K, N). */

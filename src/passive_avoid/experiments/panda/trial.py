@@ -1,8 +1,10 @@
 """One closed-loop trial of the robot experiment at 500 Hz.
 
 Per 2 ms step: ``mj_step1`` (state, contacts, bias at time t), the torque law of
-:class:`~passive_avoid.robots.panda.TaskSpaceController`, the push (if active),
-``mj_step2``. Everything the metrics and the figures need is logged; nothing is stored on
+:class:`~passive_avoid.robots.panda.TaskSpaceController` (or, for a whole-arm condition,
+:class:`~passive_avoid.robots.panda.WholeArmController`), the push (if active),
+``mj_step2``. Everything the metrics and the figures need is logged (the closest robot
+geom, the powers of the energy balance, the body spheres' weights); nothing is stored on
 the objects between trials.
 """
 
@@ -19,6 +21,7 @@ from ...robots.panda.ik import solve_ik
 from ...robots.panda.model import add_obstacle, panda_spec
 from ...robots.panda.posture import posture_toward
 from ...robots.panda.task_control import TaskSpaceController
+from ...robots.panda.whole_arm import WholeArmController
 from ..scenes import PandaScene
 from ..scenes.panda import Condition
 from ..scenes.reader import _relative_path, build_obstacles, mjcf_obstacles
@@ -67,7 +70,9 @@ def build_model(scene: PandaScene) -> Any:
     obstacle geoms renamed ``obstacle_<index>``."""
     import mujoco
 
+
     spec = panda_spec(**scene.robot)
+    spec.option.enableflags |= mujoco.mjtEnableBit.mjENBL_ENERGY
     index = 0
     for number, table in enumerate(scene.obstacles):
         if table.data.get("type") != "mjcf":
@@ -85,13 +90,26 @@ def build_model(scene: PandaScene) -> Any:
     return spec.compile()
 
 
-def make_controller(scene: PandaScene, condition: Condition) -> TaskSpaceController:
-    """The torque law with the condition's damping controller and the scene's gains."""
+def make_controller(
+    scene: PandaScene, condition: Condition
+) -> TaskSpaceController | WholeArmController:
+    """The torque law with the condition's damping controller and the scene's gains; for a
+    whole-arm condition wrapped with the body spheres of ``[whole_arm]``."""
     obstacles = scene.build_obstacles()
     damping = scene.controller(condition.controller).build(obstacles)
     damping.strict = False  # the scan of the first call suffices in this closed loop
     field = scene.dynamics.build(obstacles)
-    return TaskSpaceController(damping, field, obstacles, **scene.task_control)
+    task = TaskSpaceController(damping, field, obstacles, **scene.task_control)
+    if not condition.whole_arm:
+        return task
+    spec = scene.whole_arm
+    body = scene.controller(spec.controller).build(scene.body_obstacles())
+    return WholeArmController(
+        task,
+        body,
+        damped_least_squares=spec.damped_least_squares,
+        average_links=spec.average_links,
+    )
 
 
 def start_configuration(arm: PandaArm, scene: PandaScene, position: np.ndarray) -> np.ndarray:
@@ -101,10 +119,22 @@ def start_configuration(arm: PandaArm, scene: PandaScene, position: np.ndarray) 
     return solve_ik(arm, position, scene.task_control["orientation"], seed).q
 
 
+def _push_direction(scene: PandaScene, arm: PandaArm, push, body: int, tcp: np.ndarray):
+    """The push's direction at its onset: toward the target obstacle's centre from the TCP
+    (``toward = "center"``), or toward its surface from the pushed body's centre of mass."""
+    cores = scene.build_obstacles(without_margin=True)
+    target = scene.push.target
+    if scene.push.toward == "center":
+        return push.direction(tcp, cores[target].center)
+    com = arm.data.xipos[body].copy()
+    normal = cores.evaluate(com).normal[target]
+    return push.direction(com, com - normal)
+
+
 def run_trial(
     scene: PandaScene,
     arm: PandaArm,
-    controller: TaskSpaceController,
+    controller: TaskSpaceController | WholeArmController,
     condition: Condition,
     draw: TrialDraw,
     q_start: np.ndarray,
@@ -115,8 +145,15 @@ def run_trial(
     push = draw.push
     pushed = condition.pushed and push.magnitude > 0
     cores = scene.build_obstacles(without_margin=True)
-    target = cores[0].center  # the push aims at the first obstacle's centre
-    geoms = [arm.geom_id(OBSTACLE_NAME.format(i)) for i in range(len(cores))]
+    geoms = np.array([arm.geom_id(OBSTACLE_NAME.format(i)) for i in range(len(cores))])
+    measured = (
+        list(range(len(cores)))
+        if scene.metrics.obstacles is None
+        else list(scene.metrics.obstacles)
+    )  # the obstacles the closest distances are measured to
+    push_body = arm.body_id(scene.push.body)
+    whole_arm = isinstance(controller, WholeArmController)
+    spheres = len(controller._kinematics(arm)[1]) if whole_arm else 0
     times = np.empty(steps)
     position = np.empty((steps, 3))
     velocity = np.empty((steps, 3))
@@ -126,40 +163,65 @@ def run_trial(
     qpos = np.empty((steps, 7))
     saturated = np.zeros(steps, dtype=bool)
     contact = np.zeros(steps, dtype=bool)
+    geom_distance = np.empty(steps)
+    closest_geom = np.empty(steps, dtype=np.int64)
+    powers = np.zeros((4, steps))  # damping, motor, push, contact
+    energy = np.empty(steps + 1)
+    body_weight = np.zeros((steps, spheres), dtype=np.float32)
     limits = arm.torque_limits
     direction = np.zeros(3)
     deepest = 0.0
     zero = np.zeros(3)
     controller_time = 0.0
+    data = arm.data
     arm.reset(q_start)
     started = time.perf_counter()
     for k in range(steps):
         arm.forward()
-        t = arm.data.time
+        t = data.time
         tic = time.perf_counter()
         command = controller.command(arm)
         controller_time += time.perf_counter() - tic
-        arm.apply_torque(command.torque)
+        applied = arm.apply_torque(command.torque)
         saturated[k] = bool(np.any(np.abs(command.torque) >= limits))
+        qdot = arm.qdot
+        damping_torque = arm.jacobian()[:3].T @ command.force
+        if whole_arm:
+            damping_torque += command.body_torque
+            body_weight[k] = command.body.weight
+        push_torque = None
         if pushed and push.start <= t < push.end:
             if not direction.any():
-                direction = push.direction(command.position, target)
+                direction = _push_direction(scene, arm, push, push_body, command.position)
             push_force[k] = push.magnitude * direction
-            arm.apply_push(push_force[k])
+            arm.apply_push(push_force[k], body=push_body)
+            push_torque = arm.push_joint_torque(push_force[k], push_body)
         elif pushed:
-            arm.apply_push(zero)
-        if arm.data.ncon:
-            touching = [d for geom in geoms for _, d in arm.contacts_with(geom)]
+            arm.apply_push(zero, body=push_body)
+        if data.ncon:
+            touching = [d for geom in geoms.tolist() for _, d in arm.contacts_with(geom)]
             if touching:
                 contact[k] = True
                 deepest = min(deepest, *touching)
+        geom_distance[k], closest_geom[k] = arm.geom_distances(geoms[measured])
+        energy[k] = data.energy[0] + data.energy[1]
         arm.integrate()
+        # powers at the step's mean velocity: semi-implicit Euler changes the kinetic energy
+        # by exactly (qdot_k + qdot_k+1) / 2 . (total joint force) dt
+        mean = 0.5 * (qdot + arm.qdot)
+        powers[0, k] = mean @ damping_torque
+        powers[1, k] = mean @ applied
+        if push_torque is not None:
+            powers[2, k] = mean @ push_torque
+        powers[3, k] = mean @ data.qfrc_constraint[arm.dof_index]
         times[k] = t
         position[k] = command.position
         velocity[k] = command.velocity
         desired[k] = command.desired_velocity
         force[k] = command.force
-        qpos[k] = arm.data.qpos[arm.qpos_index]
+        qpos[k] = data.qpos[arm.qpos_index]
+    arm.forward()
+    energy[steps] = data.energy[0] + data.energy[1]
     wall = time.perf_counter() - started
     log = TrialLog(
         time=times,
@@ -168,10 +230,18 @@ def run_trial(
         desired_velocity=desired,
         force=force,
         push_force=push_force,
-        box_distance=cores.min_distance(position),
+        box_distance=cores.distance(position)[:, measured].min(axis=1),
         qpos=qpos,
         torque_saturated=saturated,
         cube_contact=contact,
+        geom_distance=geom_distance,
+        closest_geom=closest_geom,
+        damping_power=powers[0],
+        motor_power=powers[1],
+        push_power=powers[2],
+        contact_power=powers[3],
+        energy=energy,
+        body_weight=body_weight,
     )
     metrics = trial_metrics(
         log,
@@ -180,6 +250,7 @@ def run_trial(
         reach_tolerance=scene.metrics.reach_tolerance,
         max_penetration=max(0.0, -deepest),
         timestep=dt,
+        distance=scene.metrics.distance,
     )
     return TrialResult(
         condition.name, draw, pushed, direction, metrics, log, wall, controller_time, steps

@@ -30,11 +30,15 @@ BUILTIN_SCENES = (
 )
 #: The paper's robot experiment.
 PANDA_SCENE = "panda"
+#: Whole-arm avoidance on the Panda: a link, not the TCP, is at risk (beyond the paper).
+PANDA_WHOLE_ARM_SCENE = "panda_whole_arm"
+#: The Panda experiments of ``passive-avoid panda --experiment NAME``: their scenes.
+PANDA_EXPERIMENTS = {"paper": PANDA_SCENE, "whole-arm": PANDA_WHOLE_ARM_SCENE}
 
 
 def builtin_scene_path(name: str) -> Path:
     """Path of a built-in scene file."""
-    names = (*BUILTIN_SCENES, PANDA_SCENE)
+    names = (*BUILTIN_SCENES, PANDA_SCENE, PANDA_WHOLE_ARM_SCENE)
     if name not in names:
         raise SceneError(f"scene: unknown built-in scene {name!r}; choose from {', '.join(names)}")
     return Path(str(resources.files(__name__).joinpath(f"{name}.toml")))
@@ -119,7 +123,11 @@ def load_scene(name_or_path: str | os.PathLike[str]) -> Scene | PandaScene:
             f"{type(name_or_path).__name__}"
         )
     text = str(name_or_path)
-    path = builtin_scene_path(text) if text in (*BUILTIN_SCENES, PANDA_SCENE) else Path(text)
+    path = (
+        builtin_scene_path(text)
+        if text in (*BUILTIN_SCENES, PANDA_SCENE, PANDA_WHOLE_ARM_SCENE)
+        else Path(text)
+    )
     try:
         content = path.read_text(encoding="utf-8")
     except OSError as error:
@@ -131,7 +139,9 @@ def load_scene(name_or_path: str | os.PathLike[str]) -> Scene | PandaScene:
 
 __all__ = [
     "BUILTIN_SCENES",
+    "PANDA_EXPERIMENTS",
     "PANDA_SCENE",
+    "PANDA_WHOLE_ARM_SCENE",
     "DisturbanceSpec",
     "ExperimentSpec",
     "PandaScene",

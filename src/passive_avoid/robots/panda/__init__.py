@@ -8,6 +8,9 @@ not import MuJoCo: the names below are loaded on first use, and a missing simula
 * :mod:`.model`: the MuJoCo model (:func:`panda_spec`, :func:`add_obstacle`);
 * :mod:`.arm`: :class:`PandaArm`, the robot as a controller sees it;
 * :mod:`.task_control`: :class:`TaskSpaceController`, the paper's task-space torque law;
+* :mod:`.spheres`: the sphere model of the links (:func:`link_spheres`, a shipped file);
+* :mod:`.whole_arm`: :class:`WholeArmController`, the TCP law plus obstacle damping at
+  spheres along the arm (whole-arm avoidance, beyond the paper);
 * :mod:`.ik`, :mod:`.orientation`, :mod:`.posture`: start configuration, orientation
   error, rest postures.
 
@@ -36,6 +39,11 @@ _LAZY = {
     "posture_toward": "posture",
     "TaskCommand": "task_control",
     "TaskSpaceController": "task_control",
+    "LinkSpheres": "spheres",
+    "link_spheres": "spheres",
+    "BodyPoints": "whole_arm",
+    "WholeArmCommand": "whole_arm",
+    "WholeArmController": "whole_arm",
 }
 
 __all__ = ["MissingSimulatorError", "panda_description_dir", "simulation_available", *_LAZY]

@@ -48,6 +48,10 @@ class PandaArm:
         self.robot_geoms = np.array(
             [g for g in range(m.ngeom) if m.geom_bodyid[g] in robot_bodies and m.geom_contype[g]]
         )
+        #: Robot geoms of the bodies an arm joint moves (not the base).
+        self.moving_geoms = np.array(
+            [g for g in self.robot_geoms if self._moved(int(m.geom_bodyid[g]))]
+        )
         self._is_robot_geom = np.zeros(m.ngeom, dtype=bool)
         self._is_robot_geom[self.robot_geoms] = True
         self._contiguous = bool(
@@ -60,6 +64,14 @@ class PandaArm:
         self._jacp = np.zeros((3, m.nv))
         self._jacr = np.zeros((3, m.nv))
         self._jacobian = np.zeros((6, len(ARM_JOINTS)))
+
+    def _moved(self, body: int) -> bool:
+        """Whether a joint moves ``body`` (it or an ancestor has a degree of freedom)."""
+        while body > 0:
+            if self.model.body_dofnum[body] > 0:
+                return True
+            body = int(self.model.body_parentid[body])
+        return False
 
     def _descends_from(self, body: int, root: int) -> bool:
         while body > 0:
@@ -182,13 +194,64 @@ class PandaArm:
         self.data.ctrl[self.actuator_index] = applied
         return applied
 
-    def apply_push(self, force: Any, torque: Any = (0.0, 0.0, 0.0)) -> None:
-        """External wrench on the hand at its centre of mass (``xfrc_applied``), world frame.
+    def apply_push(
+        self, force: Any, torque: Any = (0.0, 0.0, 0.0), body: int | None = None
+    ) -> None:
+        """External wrench on ``body`` (default: the hand) at its centre of mass
+        (``xfrc_applied``), world frame.
 
         Stays applied until changed; ``apply_push((0, 0, 0))`` removes it.
         """
-        self.data.xfrc_applied[self.hand_id, :3] = force
-        self.data.xfrc_applied[self.hand_id, 3:] = torque
+        body = self.hand_id if body is None else int(body)
+        self.data.xfrc_applied[body, :3] = force
+        self.data.xfrc_applied[body, 3:] = torque
+
+    def body_id(self, name: str) -> int:
+        """Id of the body called ``name``; raises if the model has none."""
+        body = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_BODY, name)
+        if body < 0:
+            names = [self.model.body(b).name for b in range(self.model.nbody)]
+            raise InvalidParameterError(f"body: no body {name!r}; the model has {names}")
+        return int(body)
+
+    def push_joint_torque(self, force: np.ndarray, body: int | None = None) -> np.ndarray:
+        """Joint torques [N m] (7,) of a force [N] on ``body``'s centre of mass (default: the
+        hand): ``J_com^T force``, the push as the joints feel it (its power is
+        ``qdot . J_com^T force``)."""
+        body = self.hand_id if body is None else int(body)
+        out = np.zeros(self.model.nv)
+        mujoco.mj_applyFT(self.model, self.data, np.asarray(force, dtype=np.float64),
+                          np.zeros(3), self.data.xipos[body].copy(), body, out)  # fmt: skip
+        return out[self.dof_index]
+
+    def kinetic_energy(self) -> float:
+        """``qdot^T M(q) qdot / 2`` [J] at the current state (valid after :meth:`forward`)."""
+        out = np.zeros(self.model.nv)
+        mujoco.mj_mulM(self.model, self.data, out, self.data.qvel)
+        return 0.5 * float(self.data.qvel @ out)
+
+    def potential_energy(self) -> float:
+        """Gravitational potential energy of the bodies [J], ``-sum_b m_b gravity . c_b``
+        (``c_b`` the bodies' centres of mass; valid after the kinematics)."""
+        m = self.model
+        return -float(m.body_mass @ (self.data.xipos @ m.opt.gravity))
+
+    def geom_distances(self, geoms: np.ndarray, max_distance: float = 0.25) -> tuple[float, int]:
+        """Smallest signed distance [m] of any moving robot collision geom (not the base) to
+        any geom of ``geoms`` (``mj_geomDistance``, no margin), and that robot geom; pairs
+        whose bounding spheres are farther apart than ``max_distance`` are skipped
+        (reported as ``max_distance``, geom -1)."""
+        m, d = self.model, self.data
+        robot = self.moving_geoms
+        best, which = max_distance, -1
+        for geom in np.asarray(geoms).tolist():
+            gap = np.linalg.norm(d.geom_xpos[robot] - d.geom_xpos[geom], axis=1)
+            gap -= m.geom_rbound[robot] + m.geom_rbound[geom]
+            for robot_geom in robot[gap < best].tolist():
+                value = mujoco.mj_geomDistance(m, d, robot_geom, geom, best, None)
+                if value < best:
+                    best, which = value, robot_geom
+        return best, which
 
     def forward(self) -> None:
         """``mj_step1``: positions, contacts, velocities and bias at the current state."""
@@ -230,16 +293,9 @@ class PandaArm:
         return out
 
     def closest_distance(self, geom: int, max_distance: float = 1.0) -> tuple[float, int]:
-        """Smallest signed distance [m] of any robot geom to ``geom``, and that robot geom.
+        """Smallest signed distance [m] of any moving robot geom to ``geom``, and that geom.
 
         Uses ``mj_geomDistance`` (convex hulls of the meshes); about 2 us per geom.
         Distances beyond ``max_distance`` are reported as ``max_distance`` (geom -1).
         """
-        best, which = max_distance, -1
-        for robot_geom in self.robot_geoms:
-            d = mujoco.mj_geomDistance(
-                self.model, self.data, int(robot_geom), int(geom), max_distance, None
-            )
-            if d < best:
-                best, which = d, int(robot_geom)
-        return best, which
+        return self.geom_distances(np.array([int(geom)]), max_distance)

@@ -28,7 +28,7 @@ from typing import Any
 import numpy as np
 
 from ...exceptions import InvalidParameterError
-from ...obstacles import Cuboid, Obstacle
+from ...obstacles import Capsule, Cuboid, Cylinder, Obstacle
 from ._deps import panda_description_dir, require_mujoco
 
 mujoco = require_mujoco()
@@ -151,6 +151,26 @@ def panda_spec(
     return spec
 
 
+def _shape(obstacle: Obstacle) -> tuple[Any, list[float], list[float], float]:
+    """MuJoCo geom type, core size, margin-inflated size and half height (along the
+    obstacle's local z, for the support) of a supported obstacle."""
+    margin = max(obstacle.margin, 0.0)
+    geom = mujoco.mjtGeom
+    if isinstance(obstacle, Cuboid):
+        half = 0.5 * obstacle.axes_lengths
+        return geom.mjGEOM_BOX, list(half), list(half + margin), float(half[2])
+    if isinstance(obstacle, Cylinder):
+        r, h = obstacle.radius, obstacle.half_length
+        return geom.mjGEOM_CYLINDER, [r, h], [r + margin, h + margin], h
+    if isinstance(obstacle, Capsule):
+        r, h = obstacle.radius, 0.5 * obstacle.length
+        return geom.mjGEOM_CAPSULE, [r, h], [r + margin, h], h + r
+    raise InvalidParameterError(
+        "obstacle: only 3-D Cuboid, Cylinder and Capsule obstacles can be added to the MuJoCo "
+        f"scene, got {obstacle!r}"
+    )
+
+
 def add_obstacle(
     spec: Any,
     obstacle: Obstacle,
@@ -162,44 +182,39 @@ def add_obstacle(
     """Add ``obstacle`` to ``spec`` as a static body ``name`` with a colliding geom ``name``.
 
     The margin-inflated shape the controller avoids is drawn as the translucent geom
-    ``name + "_margin"`` (group 1, no collisions; a box enclosing the rounded box). With
-    ``support`` a visual-only column stands under the obstacle down to the floor.
-    Supported: :class:`~passive_avoid.obstacles.Cuboid`.
+    ``name + "_margin"`` (group 1, no collisions; a box enclosing the rounded box, a
+    cylinder enclosing the rounded cylinder, a capsule). With ``support`` a visual-only
+    column stands under the obstacle down to the floor (for an upright obstacle).
+    Supported: :class:`~passive_avoid.obstacles.Cuboid`,
+    :class:`~passive_avoid.obstacles.Cylinder`, :class:`~passive_avoid.obstacles.Capsule`
+    (the local z axis is the axis of the cylinder or capsule, as in MuJoCo).
     """
-    if not isinstance(obstacle, Cuboid) or obstacle.dimension != 3:
-        raise InvalidParameterError(
-            f"obstacle: only 3-D Cuboid obstacles can be added to the MuJoCo scene, got "
-            f"{obstacle!r}"
-        )
+    if obstacle.dimension != 3:
+        raise InvalidParameterError(f"obstacle: expected a 3-D obstacle, got {obstacle!r}")
+    kind, size, inflated, half_height = _shape(obstacle)
     quaternion = np.empty(4)
-    mujoco.mju_mat2Quat(quaternion, obstacle.rotation.reshape(9))
+    mujoco.mju_mat2Quat(quaternion, np.ascontiguousarray(obstacle.rotation).reshape(9))
     body = spec.worldbody.add_body(name=name, pos=list(obstacle.center), quat=list(quaternion))
-    half = 0.5 * obstacle.axes_lengths
-    body.add_geom(
-        name=name,
-        type=mujoco.mjtGeom.mjGEOM_BOX,
-        size=list(half),
-        rgba=list(rgba),
-        contype=1,
-        conaffinity=1,
-    )
+    body.add_geom(name=name, type=kind, size=size, rgba=list(rgba), contype=1, conaffinity=1)
     body.add_geom(
         name=name + "_margin",
-        type=mujoco.mjtGeom.mjGEOM_BOX,
-        size=list(half + max(obstacle.margin, 0.0)),
+        type=kind,
+        size=inflated,
         rgba=list(MARGIN_RGBA),
         contype=0,
         conaffinity=0,
         group=1,
         mass=0,
     )
-    stand = obstacle.center[2] - half[2]
-    if support and stand > 1e-3:
+    upright = abs(obstacle.rotation[2, 2]) > 1.0 - 1e-9
+    stand = obstacle.center[2] - half_height
+    if support and upright and stand > 1e-3:
+        width = 0.25 * min(size[:2]) if kind == mujoco.mjtGeom.mjGEOM_BOX else 0.5 * size[0]
         body.add_geom(
             name=name + "_support",
             type=mujoco.mjtGeom.mjGEOM_BOX,
-            pos=[0, 0, -half[2] - 0.5 * stand],
-            size=[0.25 * half[0], 0.25 * half[1], 0.5 * stand],
+            pos=[0, 0, -half_height - 0.5 * stand],
+            size=[width, width, 0.5 * stand],
             rgba=list(SUPPORT_RGBA),
             contype=0,
             conaffinity=0,
