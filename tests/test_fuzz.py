@@ -586,8 +586,9 @@ def test_arbitrary_arrays(entry, value, position):
     }
     defining = name == entry.defines
     error = expected_error(value, entry.free or defining)
-    if error is None and defining and not entry.free and value.shape[-1] != N:
-        # N is read from this argument: it is valid alone, but its partners keep N = 2
+    if error in (None, NonFiniteError) and defining and not entry.free and value.shape[-1] != N:
+        # N is read from this argument: its partners keep N = 2, and the shapes are checked
+        # before the values
         error = ShapeError
     if error is not None:
         with raises_exactly(error, name):

@@ -88,3 +88,34 @@ def test_controllers_and_simulate_work_with_clouds(rng):
     np.testing.assert_allclose(
         controller.force(x0, 0 * x0, f), controller.force(x0, 0 * x0, f, obstacles.evaluate(x0))
     )
+
+
+@pytest.mark.parametrize("layout", ["gaussian", "sphere", "duplicates", "line", "single", "grid"])
+def test_the_k_d_tree_finds_the_exact_nearest_point(layout):
+    from passive_avoid import _core
+
+    rng = np.random.default_rng(7)
+    n = 3
+    points = {
+        "gaussian": rng.normal(size=(2000, n)),
+        "sphere": rng.normal(size=(3000, n)),
+        "duplicates": np.repeat(rng.normal(size=(40, n)), 25, axis=0),
+        "line": np.outer(np.linspace(-1, 1, 500), [1.0, 2.0, -0.5]),
+        "single": rng.normal(size=(1, n)),
+        "grid": np.stack(np.meshgrid(*[np.arange(6.0)] * n), -1).reshape(-1, n),
+    }[layout]
+    if layout == "sphere":
+        points /= np.linalg.norm(points, axis=1, keepdims=True)
+    tree = np.array(points)
+    split = np.empty(len(tree), dtype=np.int64)
+    _core.cloud_build(tree, split)
+    assert sorted(map(tuple, tree)) == sorted(map(tuple, points))  # a reordering
+    queries = np.concatenate([rng.uniform(-3, 3, (400, n)), points[:50] + 1e-9])
+    m = len(queries)
+    gamma, distance = np.empty((m, 1)), np.empty((m, 1))
+    normal, ref_dir = np.empty((m, 1, n)), np.empty((m, 1, n))
+    _core.cloud_geometry(m, queries, tree, split, np.zeros(n), np.eye(n), np.zeros(n), 0.0,
+                         1.0, 0, gamma, normal, ref_dir, distance)  # fmt: skip
+    brute = np.min(np.linalg.norm(queries[:, None] - points[None], axis=-1), axis=1)
+    np.testing.assert_allclose(distance[:, 0], brute, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(np.linalg.norm(normal[:, 0], axis=1), 1.0, atol=1e-12)

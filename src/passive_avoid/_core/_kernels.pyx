@@ -113,6 +113,14 @@ cdef extern from "kernels.h" nogil:
     int64_t pa_integrate(int64_t m, int64_t n, const double *x, const double *xdot,
                          const double *force, const double *inverse_mass, double dt,
                          int64_t scheme, int check, double *x_out, double *xdot_out)
+    void pa_cloud_build(double *points, int64_t count, int64_t n, int64_t *split)
+    int64_t pa_cloud_geometry(int64_t m, int64_t n, int64_t k, int64_t column,
+                              int64_t count, const double *cloud, const int64_t *split,
+                              const double *center, const double *rotation,
+                              const double *reference, double size, double scaling,
+                              const double *inflation, const double *points,
+                              double *gamma, double *normal, double *ref_dir,
+                              double *distance)
     int64_t pa_closed_loop_any(const pa_closed_loop *a)
     int64_t pa_closed_loop_2d(const pa_closed_loop *a)
 
@@ -476,6 +484,61 @@ def mujoco_rows(params, rows, geoms, bodies, roots, geom_xpos, geom_xmat, cvel, 
 
 
 # ---- batch kernels ----------------------------------------------------------------------
+
+def cloud_build(points, split):
+    """Reorder the cloud ``points (P, N)`` in place into an implicit k-d tree; ``split
+    (P,)`` int64 receives the split axes (see ``cloud.h``)."""
+    cdef Arrays a
+    a.count = 0
+    try:
+        take(&a, points, 2, b'd', True, "points")
+        take(&a, split, 1, b'q', True, "split")
+        need(shaped(&a, 1, dim(&a, 0, 0)), "split")
+        with nogil:
+            pa_cloud_build(data(&a, 0), dim(&a, 0, 0), dim(&a, 0, 1),
+                           <int64_t *>a.views[1].buf if a.views[1].len > 0 else NULL)
+    finally:
+        release(&a)
+
+
+def cloud_geometry(Py_ssize_t count, points, cloud, split, center, rotation, reference,
+                   double size, double scaling, Py_ssize_t column, gamma, normal, ref_dir,
+                   distance, inflation=None):
+    """A point cloud (a tree of :func:`cloud_build`, frame ``center (N)``, ``rotation (N,
+    N)``, local ``reference (N)``) at the world ``points (M, N)``: fills column ``column`` of
+    ``gamma (M, K)``, ``normal (M, K, N)``, ``ref_dir (M, K, N)``, ``distance (M, K)``;
+    ``size`` is radius + margin [m], ``inflation (M,)`` per-point radii or ``None``."""
+    cdef Arrays a
+    a.count = 0
+    cdef int64_t status
+    cdef Py_ssize_t m, n, p, k
+    cdef const double *radii
+    try:
+        take(&a, points, 2, b'd', False, "points")
+        take(&a, cloud, 2, b'd', False, "cloud")
+        take(&a, split, 1, b'q', False, "split")
+        take(&a, center, 1, b'd', False, "center")
+        take(&a, rotation, 2, b'd', False, "rotation")
+        take(&a, reference, 1, b'd', False, "reference")
+        take(&a, gamma, 2, b'd', True, "gamma")
+        take(&a, normal, 3, b'd', True, "normal")
+        take(&a, ref_dir, 3, b'd', True, "ref_dir")
+        take(&a, distance, 2, b'd', True, "distance")
+        m, n, p, k = dim(&a, 0, 0), dim(&a, 0, 1), dim(&a, 1, 0), dim(&a, 6, 1)
+        need(p > 0 and shaped(&a, 1, p, n) and shaped(&a, 2, p) and shaped(&a, 3, n)
+             and shaped(&a, 4, n, n) and shaped(&a, 5, n), "cloud")
+        need(0 <= column < k and shaped(&a, 6, m, k) and shaped(&a, 7, m, k, n)
+             and shaped(&a, 8, m, k, n) and shaped(&a, 9, m, k), "outputs")
+        radii = inflation_of(&a, inflation, m)
+        with nogil:
+            status = pa_cloud_geometry(m, n, k, column, p, data(&a, 1), int_data(&a, 2),
+                                       data(&a, 3), data(&a, 4), data(&a, 5), size, scaling,
+                                       radii, data(&a, 0), data(&a, 6), data(&a, 7),
+                                       data(&a, 8), data(&a, 9))
+    finally:
+        release(&a)
+    return done(status)
+
 
 def evaluate_obstacles(Py_ssize_t count, points, kinds, params, gamma, normal, ref_dir,
                        distance, inflation=None):

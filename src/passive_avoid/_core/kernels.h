@@ -14,6 +14,7 @@
 #ifndef PASSIVE_AVOID_KERNELS_H
 #define PASSIVE_AVOID_KERNELS_H
 
+#include "cloud.h"
 #include "closed_loop.h"
 #include "damping.h"
 #include "fields.h"
@@ -65,6 +66,9 @@ static int64_t pa_first_bad_state(const double *x, const double *xdot, const dou
     if (pa_first_bad(f, count) >= 0) return 2;
     return -1;
 }
+
+/* Dimensions up to which per-point scratch lives on the stack. */
+#define PA_MAX_STACK_DIMENSION 16
 
 /* Inflation radius of point p: inflation[p], or 0 without per-point radii (NULL). */
 #define PA_INFLATION(inflation, p) ((inflation) ? (inflation)[p] : 0.0)
@@ -324,6 +328,37 @@ static int64_t pa_diagnostics(int64_t m, int64_t n, int64_t k, const double *gam
             sc[5] = r.s_cb;
         }
         free(weights);
+    });
+    return pa_failed ? PA_NO_MEMORY : -1;
+}
+
+/* One point cloud (column `column` of K obstacles) at M world points: writes
+ * gamma (M, K), normal (M, K, N), ref_dir (M, K, N), distance (M, K) in that column (see
+ * pa_cloud_point); `inflation (M)` per-point radii or NULL. The points are finite (the
+ * caller scans them). */
+static int64_t pa_cloud_geometry(int64_t m, int64_t n, int64_t k, int64_t column,
+                                 int64_t count, const double *cloud, const int64_t *split,
+                                 const double *center, const double *rotation,
+                                 const double *reference, double size, double scaling,
+                                 const double *inflation, const double *points,
+                                 double *gamma, double *normal, double *ref_dir,
+                                 double *distance) {
+    int pa_failed = 0;
+    PA_FOR_CHUNKS(m, {
+        double local[PA_MAX_STACK_DIMENSION];
+        double *scratch = n <= PA_MAX_STACK_DIMENSION ? local : pa_scratch(n);
+        if (!scratch) {
+            pa_failed |= 1;
+            continue;
+        }
+        for (int64_t p = PA_FIRST(c); p < PA_LAST(c, m); p++) {
+            int64_t at = p * k + column;
+            gamma[at] = pa_cloud_point(cloud, split, count, center, rotation, reference,
+                                       size + PA_INFLATION(inflation, p), scaling,
+                                       points + p * n, scratch, normal + at * n,
+                                       ref_dir + at * n, distance + at, n);
+        }
+        if (scratch != local) free(scratch);
     });
     return pa_failed ? PA_NO_MEMORY : -1;
 }

@@ -167,7 +167,7 @@ class ObstacleSet:
         arrays, which :meth:`step`, :meth:`set_pose`, :meth:`set_poses` and
         :meth:`update_from_mujoco` update in place (one object for the set's lifetime: two
         parts share obstacles iff their forms are the same). ``None`` for a set with a
-        :class:`~passive_avoid.obstacles.PointCloud` (evaluated with its KD-tree; the
+        :class:`~passive_avoid.obstacles.PointCloud` (evaluated with its k-d tree; the
         avoidance and the controllers then work on :meth:`evaluate`'s geometry)."""
         return self._compiled
 
@@ -252,7 +252,7 @@ class ObstacleSet:
         )
 
     def _evaluate_mixed(self, xs, inflation, gamma, normal, ref_dir, distance) -> None:
-        """Compiled shapes by the kernel, point clouds by their KD-trees, in set order."""
+        """Compiled shapes by the kernel, point clouds by their k-d trees, in set order."""
         check_finite(xs, "x")
         packed = self._packed
         if packed.size:
@@ -264,8 +264,7 @@ class ObstacleSet:
             gamma[:, packed], normal[:, packed] = part[0], part[1]
             ref_dir[:, packed], distance[:, packed] = part[2], part[3]
         for index, cloud in self._clouds:
-            values = cloud._geometry(xs, inflation)
-            gamma[:, index], normal[:, index], ref_dir[:, index], distance[:, index] = values
+            cloud._write_geometry(xs, inflation, index, gamma, normal, ref_dir, distance)
 
     def _geometry_rows(
         self, geometry: Any, batch: tuple[int, ...], check: bool

@@ -5,23 +5,22 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
-from scipy.spatial import cKDTree
 
-from .._core import PARALLEL_THRESHOLD
+from .._core import cloud_build, cloud_geometry
 from .._validation import MAX_DIMENSION, as_float_array, as_scalar, as_vector
 from ..exceptions import InvalidGeometryError, ShapeError
 from .obstacle import MAX_LENGTH, Obstacle, check_lengths
 
 #: Shape code of a point cloud: it has no packed shape block and is evaluated with its
-#: KD-tree, not by the compiled geometry kernel.
+#: k-d tree (`_core/cloud.h`), not by the per-shape geometry kernel.
 CLOUD = -1
 
 
 class PointCloud(Obstacle):
     """The union of balls of ``radius`` around ``points``, inflated by ``margin``.
 
-    **Reading (point clouds).** With ``p*`` the nearest cloud point (a KD-tree,
-    :class:`scipy.spatial.cKDTree`, built once per scan) and
+    **Reading (point clouds).** With ``p*`` the nearest cloud point (a k-d tree of the
+    compiled core, built once per scan; exact) and
     ``d = |x - p*| - radius - margin``: ``Gamma = 1 + d / R0`` outside (``d >= 0``) and
     ``1 / (1 - d / R0)`` inside a point's ball (continuous, positive, as for half-spaces);
     the normal is the direction from ``p*`` to ``x`` (from the reference point where
@@ -96,14 +95,16 @@ class PointCloud(Obstacle):
         return np.ascontiguousarray(cloud, dtype=np.float64)
 
     def _set_points(self, local: np.ndarray) -> None:
-        self._points = local
-        self._tree = cKDTree(local)
+        tree = np.array(local, dtype=np.float64, order="C")
+        self._split = np.empty(tree.shape[0], dtype=np.int64)
+        cloud_build(tree, self._split)  # reorders the points into the tree
+        self._points = tree
         self._extent = float(np.max(np.linalg.norm(local, axis=1)))
         check_lengths(max(self._extent, 1e-50), "points", "extent of the cloud")
 
     def update(self, points: Any) -> None:
         """Replace the scan by ``points`` (world coordinates, at the current pose): rebuilds
-        the KD-tree; the reference point follows the new centroid unless one was given."""
+        the k-d tree; the reference point follows the new centroid unless one was given."""
         cloud = self._checked_points(points, self.dimension)
         local = (cloud - self._center) @ self._rotation
         if not self._given_reference:
@@ -127,45 +128,19 @@ class PointCloud(Obstacle):
         return self._extent + self._radius + max(self.margin, 0.0)
 
     def _shape_parameters(self) -> np.ndarray:
-        return np.zeros(self.dimension + 2)  # evaluated with the KD-tree, not packed
+        return np.zeros(self.dimension + 2)  # evaluated with the k-d tree, not packed
 
-    def _geometry(
-        self, xs: np.ndarray, inflation: np.ndarray | None
-    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """``(gamma (M,), normal (M, N), reference_direction (M, N), distance (M,))``."""
-        local = xs - self._center
-        if not self._rotation_is_identity():
-            local = local @ self._rotation
-        workers = -1 if xs.shape[0] >= PARALLEL_THRESHOLD else 1
-        nearest, index = self._tree.query(local, workers=workers)
-        offset = local - self._points[index]
-        reference = local - self._reference
-        ref_norm = np.sqrt(np.einsum("ij,ij->i", reference, reference))
-        ref_dir = _unit_rows(reference, ref_norm)
-        normal = np.where((nearest > 0.0)[:, None], offset, ref_dir)
-        normal = _unit_rows(normal, np.where(nearest > 0.0, nearest, 1.0))
-        distance = nearest - (self._radius + self.margin)
-        if inflation is not None:
-            distance = distance - inflation
-        scaled = distance / self._distance_scaling
-        gamma = np.where(scaled >= 0.0, 1.0 + scaled, 1.0 / (1.0 - np.minimum(scaled, 0.0)))
-        if not self._rotation_is_identity():
-            normal = normal @ self._rotation.T
-            ref_dir = ref_dir @ self._rotation.T
-        return gamma, normal, ref_dir, distance
-
-    def _rotation_is_identity(self) -> bool:
-        return bool(np.array_equal(self._rotation, np.eye(self.dimension)))
+    def _write_geometry(self, xs, inflation, column, gamma, normal, ref_dir, distance) -> None:
+        """Column ``column`` of a set's ``gamma (M, K)``, ``normal``, ``ref_dir`` ``(M, K,
+        N)`` and ``distance (M, K)`` at the finite points ``xs (M, N)``; ``inflation``:
+        ``(M,)`` radii or ``None``."""
+        cloud_geometry(xs.shape[0], xs, self._points, self._split, self._center,
+                       self._rotation, self._reference, self._radius + self.margin,
+                       self._distance_scaling, column, gamma, normal, ref_dir, distance,
+                       inflation)  # fmt: skip
 
     def __repr__(self) -> str:
         return (
             f"PointCloud({self._points.shape[0]} points, radius={self._radius}, "
             f"margin={self.margin})"
         )
-
-
-def _unit_rows(vectors: np.ndarray, norms: np.ndarray) -> np.ndarray:
-    """Rows divided by their norms; a zero row becomes the first axis."""
-    out = np.divide(vectors, norms[:, None], out=np.zeros_like(vectors), where=norms[:, None] > 0)
-    out[norms == 0, 0] = 1.0
-    return out
