@@ -2,7 +2,8 @@
 
 * ``reproduce``: every built-in experiment of the paper, report + figures + data;
 * ``run SCENE``: one scene file (point-mass or Panda), same outputs;
-* ``panda``: the paper's Franka Panda experiment in MuJoCo (needs ``[sim]``);
+* ``panda``: the Franka Panda experiments in MuJoCo (needs ``[sim]``): ``--experiment
+  paper`` (the paper's) or ``whole-arm`` (a link at risk, beyond the paper);
 * ``check-gains``: the discrete-time bound verdict and the paper's recommended gains;
 * ``verify``: the paper's guarantees as executable checks, with a report;
 * ``compare``: five controllers head to head (velocity-preserving, obstacle-aware, the
@@ -176,12 +177,25 @@ def _panda(args: argparse.Namespace) -> int:
         raise InvalidParameterError(f"panda: MuJoCo or example-robot-data missing: {INSTALL_HINT}")
     if args.video is not None and args.video.suffix.lower() != ".mp4":
         raise InvalidParameterError(f"--video: expected a .mp4 path, got {args.video}")
+    if args.rerun is not None and args.rerun.suffix.lower() != ".rrd":
+        raise InvalidParameterError(f"--rerun: expected a .rrd path, got {args.rerun}")
+    if args.rerun is not None:
+        from .panda.recording import require_rerun
+
+        require_rerun()
     from .panda.experiment import run_experiment
     from .panda.report import text_table
     from .reporting.outputs import staged_directory
-    from .scenes import PANDA_SCENE, PandaScene, load_scene
+    from .scenes import PANDA_EXPERIMENTS, PandaScene, load_scene
 
-    scene = load_scene(PANDA_SCENE if args.scene is None else args.scene)
+    experiment = "paper" if args.experiment is None else args.experiment
+    if experiment not in PANDA_EXPERIMENTS:
+        raise InvalidParameterError(
+            f"--experiment: expected one of {', '.join(PANDA_EXPERIMENTS)}, got {experiment!r}"
+        )
+    if args.scene is not None and args.experiment is not None:
+        raise InvalidParameterError("--scene: give either --scene or --experiment, not both")
+    scene = load_scene(PANDA_EXPERIMENTS[experiment] if args.scene is None else args.scene)
     if not isinstance(scene, PandaScene):
         raise InvalidParameterError(
             f"--scene: {args.scene} is not a Panda scene ([experiment] kind = 'panda')"
@@ -190,6 +204,9 @@ def _panda(args: argparse.Namespace) -> int:
         video = None
         if args.video is not None:
             video = args.video if args.video.is_absolute() else out / args.video
+        rerun = None
+        if args.rerun is not None:
+            rerun = args.rerun if args.rerun.is_absolute() else out / args.rerun
         results = run_experiment(
             trials=args.trials,
             seed=args.seed,
@@ -197,6 +214,7 @@ def _panda(args: argparse.Namespace) -> int:
             progress=None if args.quiet else print,
             scene=scene,
             video=video,
+            rerun=rerun,
         )
     print()
     print(text_table(results))
@@ -354,11 +372,18 @@ def build_parser() -> argparse.ArgumentParser:
 
     panda = command(
         "panda",
-        help="simulate the paper's Franka Panda experiment in MuJoCo (needs [sim])",
-        description="Franka Panda passing a cube, pushed toward it (Huber et al., RA-L 2024, "
-        "sec. V-D): obstacle-aware vs velocity-preserving vs undisturbed, the paper's table "
-        "beside the simulated one, figures and an optional MP4.",
+        help="simulate the Franka Panda experiments in MuJoCo (needs [sim])",
+        description="--experiment paper: the Panda passing a cube, pushed toward it (Huber "
+        "et al., RA-L 2024, sec. V-D): obstacle-aware vs velocity-preserving vs undisturbed "
+        "(and whole-arm), the paper's table beside the simulated one. --experiment "
+        "whole-arm: the elbow pushed toward a pole beside its path: whole-arm vs TCP-only "
+        "obstacle-aware vs velocity-preserving, and both undisturbed motions. Figures, an "
+        "optional MP4 and an optional 3-D recording.",
     )
+    panda.add_argument(
+        "--experiment", default=None, metavar="NAME",
+        help="paper (default) or whole-arm",
+    )  # fmt: skip
     panda.add_argument(
         "--trials", type=_count(1), default=None, metavar="N",
         help="trials per condition (default: the scene file's, 10)",
@@ -377,7 +402,12 @@ def build_parser() -> argparse.ArgumentParser:
     )  # fmt: skip
     panda.add_argument(
         "--scene", type=Path, default=None, metavar="FILE.toml",
-        help="scene file (default: the built-in scene 'panda')",
+        help="scene file (default: the experiment's built-in scene)",
+    )  # fmt: skip
+    panda.add_argument(
+        "--rerun", type=Path, default=None, metavar="PATH.rrd",
+        help="also write a 3-D recording for the rerun viewer (needs [viz]; relative paths "
+        "go into --out)",
     )  # fmt: skip
     panda.add_argument("--quiet", action="store_true", help="no per-trial progress lines")
     panda.set_defaults(handler=_panda)

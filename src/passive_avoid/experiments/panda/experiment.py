@@ -29,8 +29,8 @@ def _progress_line(result: TrialResult, trials: int) -> str:
     m = result.metrics
     reach = "never" if math.isnan(m.time_to_reach) else f"{m.time_to_reach:.2f} s"
     return (
-        f"[panda] {result.condition:<19} trial {result.draw.index + 1:>2}/{trials}: closest "
-        f"{1000 * m.closest_distance:6.1f} mm, max force {m.max_force:5.1f} N, collision "
+        f"[panda] {result.condition:<21} trial {result.draw.index + 1:>2}/{trials}: closest "
+        f"{1000 * m.table_distance:6.1f} mm, max force {m.max_force:5.1f} N, collision "
         f"{'yes' if m.collided else 'no '}, reached {reach} ({result.wall_time:.2f} s wall, "
         f"{result.real_time_factor:.0f}x real time)"
     )
@@ -44,6 +44,7 @@ def run_experiment(
     *,
     scene: PandaScene | None = None,
     video: Path | str | None = None,
+    rerun: Path | str | None = None,
 ) -> PandaResults:
     """Run the robot experiment and (optionally) write its outputs.
 
@@ -51,12 +52,16 @@ def run_experiment(
         trials: Trials per condition (default: the scene file's ``[experiment] trials``).
         seed: Seed of the randomisation (default: the scene file's ``[experiment] seed``).
         out_dir: Folder for ``panda_table.md``, ``panda_table.txt``, ``panda_results.json``,
-            ``panda_trajectories.png`` and ``panda_distance_force.png`` (none if ``None``).
+            ``panda_trajectories.png`` and ``panda_distance_force.png`` (with whole-arm
+            conditions also ``panda_geom_distance.png`` and ``panda_closest_approach.png``;
+            none if ``None``).
         progress: Called with one line per trial (``None``: silent).
         scene: Parameters (default: the built-in scene ``panda``).
-        video: Also render an MP4 of the first trial of each condition (needs the
-            ``[video]`` extra and an OpenGL context, e.g. ``MUJOCO_GL=egl``); a relative
+        video: Also render an MP4 of the first trial of the first four conditions (needs
+            the ``[video]`` extra and an OpenGL context, e.g. ``MUJOCO_GL=egl``); a relative
             path is taken inside ``out_dir``.
+        rerun: Also write a 3-D recording of the first trial of each condition (``.rrd``,
+            needs the ``[viz]`` extra); a relative path is taken inside ``out_dir``.
     """
     scene = load_scene(PANDA_SCENE) if scene is None else scene
     trials = scene.experiment.trials if trials is None else int(trials)
@@ -97,12 +102,24 @@ def run_experiment(
             if not path.is_absolute():
                 path = Path(out_dir) / path
             output.files["video"] = render_video(output, path, progress=progress)
+        if rerun is not None:
+            from .recording import write_recording
+
+            path = Path(rerun)
+            if not path.is_absolute():
+                path = Path(out_dir) / path
+            output.files["rerun"] = write_recording(output, path, progress=progress)
         if progress is not None:
             progress(
                 f"[panda] outputs written to {out_dir} ({time.perf_counter() - started:.1f} s)"
             )
-    elif video is not None:
-        from .video import render_video
+    else:
+        if video is not None:
+            from .video import render_video
 
-        output.files["video"] = render_video(output, Path(video), progress=progress)
+            output.files["video"] = render_video(output, Path(video), progress=progress)
+        if rerun is not None:
+            from .recording import write_recording
+
+            output.files["rerun"] = write_recording(output, Path(rerun), progress=progress)
     return output

@@ -7,7 +7,8 @@
   over time; full line the first trial, dashed the mean, band +- one std over trials (the
   force in log space, as in the paper).
 
-Okabe-Ito colours: obstacle-aware blue, velocity-preserving vermillion, undisturbed grey.
+Okabe-Ito colours: obstacle-aware blue, velocity-preserving vermillion, undisturbed grey,
+whole-arm bluish green (undisturbed whole-arm sky blue).
 """
 
 from __future__ import annotations
@@ -16,14 +17,31 @@ from pathlib import Path
 
 import numpy as np
 
-from ..reporting.plotting import BLUE, DARK, GREY, ORANGE, REDDISH_PURPLE, VERMILLION, pyplot
+from ..reporting.plotting import (
+    BLUE,
+    DARK,
+    GREEN,
+    GREY,
+    ORANGE,
+    REDDISH_PURPLE,
+    VERMILLION,
+    pyplot,
+)
 from .results import PandaResults
 
-COLORS = {"obstacle-aware": BLUE, "velocity-preserving": VERMILLION, "undisturbed": GREY}
+COLORS = {
+    "obstacle-aware": BLUE,
+    "velocity-preserving": VERMILLION,
+    "undisturbed": GREY,
+    "whole-arm": GREEN,
+    "undisturbed-whole-arm": "#56B4E9",  # Okabe-Ito sky blue
+}
 LABELS = {
     "obstacle-aware": "obstacle-aware (ours), pushed",
     "velocity-preserving": "velocity-preserving (baseline), pushed",
     "undisturbed": "undisturbed (obstacle-aware)",
+    "whole-arm": "whole-arm obstacle-aware, pushed",
+    "undisturbed-whole-arm": "undisturbed (whole-arm)",
 }
 PUSH_COLOR = REDDISH_PURPLE
 CUBE_COLOR = DARK

@@ -42,6 +42,7 @@ class TrialLog(NamedTuple):
         push_force: External force on the hand (T, 3) [N].
         box_distance: TCP distance to the obstacles without margin (T,) [m].
         qpos: Joint positions (T, 7) [rad] (for rendering).
+        qvel: Joint velocities (T, 7) [rad/s] (for replaying the torque law).
         torque_saturated: Whether any joint torque hit its limit (T,).
         cube_contact: Whether a robot geom touched an obstacle (T,).
         geom_distance: Distance of the closest robot geom to the obstacles (T,) [m]
@@ -63,6 +64,7 @@ class TrialLog(NamedTuple):
     push_force: np.ndarray
     box_distance: np.ndarray
     qpos: np.ndarray
+    qvel: np.ndarray
     torque_saturated: np.ndarray
     cube_contact: np.ndarray
     geom_distance: np.ndarray

@@ -12,6 +12,7 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from ...robots.panda._deps import require_mujoco
+from ..scenes import PANDA_SCENE
 from .metrics import ConditionSummary
 from .results import PandaResults
 
@@ -49,28 +50,62 @@ def _paper(value: PaperValue | None, metric: str, digits: int) -> str:
     return _pm(getattr(value, f"{metric}_mean"), getattr(value, f"{metric}_std"), digits)
 
 
+def is_paper_scene(results: PandaResults) -> bool:
+    """Whether the results are of the paper's scene (its table has the paper's columns)."""
+    return results.scene.name == PANDA_SCENE
+
+
 def table_rows(results: PandaResults) -> list[tuple[str, list[str]]]:
-    """The table as ``(row label, one cell per condition)`` in the paper's column order."""
+    """The table as ``(row label, one cell per condition)`` in the scene's column order;
+    the paper's values beside the simulated ones for the paper's scene only."""
     ordered: list[ConditionSummary] = list(results.summaries)
     paper = [PAPER_TABLE.get(s.condition) for s in ordered]
-    return [
+    on_paper = is_paper_scene(results)
+    geoms = results.scene.metrics.distance == "geoms"
+    distance = "Closest distance of any robot geom [mm]" if geoms else "Closest distance [mm]"
+    rows = [
         (
-            "Closest distance [mm], simulated",
+            f"{distance}, simulated",
             [
                 _pm(1000 * s.closest_distance_mean, 1000 * s.closest_distance_std, 0)
                 for s in ordered
             ],
         ),
-        (
-            "Closest distance [mm], paper",
-            [_paper(p, "closest_distance", 0) for p in paper],
-        ),
+    ]
+    if on_paper:
+        rows.append(
+            ("Closest distance [mm], paper", [_paper(p, "closest_distance", 0) for p in paper])
+        )
+    else:
+        rows.append(
+            (
+                "Closest distance, 95 % CI of the mean [mm]",
+                [
+                    f"[{1000 * s.closest_distance_ci_low:.0f}, {1000 * s.closest_distance_ci_high:.0f}]"
+                    for s in ordered
+                ],
+            )
+        )
+        rows.append(
+            (
+                "TCP closest distance [mm]",
+                [_pm(1000 * s.tcp_distance_mean, 1000 * s.tcp_distance_std, 0) for s in ordered],
+            )
+        )
+    rows.append(
         (
             "Maximum force [N], simulated",
             [_pm(s.max_force_mean, s.max_force_std, 2) for s in ordered],
+        )
+    )
+    if on_paper:
+        rows.append(("Maximum force [N], paper", [_paper(p, "max_force", 2) for p in paper]))
+    obstacle = "the box" if on_paper else "an obstacle"
+    rows += [
+        (
+            f"Collisions with {obstacle}, simulated",
+            [f"{s.collisions}/{s.trials}" for s in ordered],
         ),
-        ("Maximum force [N], paper", [_paper(p, "max_force", 2) for p in paper]),
-        ("Collisions with the box, simulated", [f"{s.collisions}/{s.trials}" for s in ordered]),
         (
             "Time to reach the attractor [s], simulated",
             [
@@ -79,15 +114,22 @@ def table_rows(results: PandaResults) -> list[tuple[str, list[str]]]:
                 for s in ordered
             ],
         ),
+        (
+            "Energy injected by the damping [J]",
+            [_pm(s.energy_injected_mean, s.energy_injected_std, 2) for s in ordered],
+        ),
     ]
+    return rows
 
 
 def _caption(results: PandaResults) -> str:
     trials = results.summaries[0].trials
     t = results.timing
+    paper = "paper: 10 runs on the real robot" if is_paper_scene(results) else "beyond the paper"
     return (
         f"Mean ± std over {trials} trials per condition (seed {results.seed}, passive-avoid "
-        f"{results.version}); paper: 10 runs on the real robot. Simulation "
+        f"{results.version}); {paper}. Energy injected: the integral of the damping "
+        "power's positive part (the start from rest included). Simulation "
         f"{t.real_time_factor:.0f}x real time, torque law {1e6 * t.controller_cost:.0f} us "
         f"of {1e6 * t.step_cost:.0f} us per 2 ms step."
     )
@@ -157,7 +199,12 @@ def results_record(results: PandaResults) -> dict[str, Any]:
         )
     t = results.timing
     record = {
-        "experiment": "Franka Panda in MuJoCo (tab:evaluation_on_robot_arm)",
+        "experiment": (
+            "Franka Panda in MuJoCo (tab:evaluation_on_robot_arm)"
+            if is_paper_scene(results)
+            else f"Franka Panda in MuJoCo: {results.scene.title}"
+        ),
+        "scene_name": results.scene.name,
         "passive_avoid_version": results.version,
         "seed": results.seed,
         "trial_rng": "trial i draws from numpy.random.default_rng([seed, i])",
@@ -167,7 +214,11 @@ def results_record(results: PandaResults) -> dict[str, Any]:
         "platform": sys.platform,
         "scene": results.scene.to_dict(),
         "summaries": [s._asdict() for s in results.summaries],
-        "paper": {name: value._asdict() for name, value in PAPER_TABLE.items()},
+        "paper": (
+            {name: value._asdict() for name, value in PAPER_TABLE.items()}
+            if is_paper_scene(results)
+            else {}
+        ),
         "timing": {
             **t._asdict(),
             "real_time_factor": t.real_time_factor,
@@ -180,7 +231,9 @@ def results_record(results: PandaResults) -> dict[str, Any]:
 
 
 def write_outputs(results: PandaResults, out_dir: Path) -> dict[str, Path]:
-    """Write the tables, the JSON record and the two figures into ``out_dir``."""
+    """Write the tables, the JSON record and the figures into ``out_dir`` (two, plus
+    ``panda_geom_distance.png`` and ``panda_closest_approach.png`` with whole-arm
+    conditions)."""
     from .figures import plot_distance_force, plot_trajectories
 
     out_dir.mkdir(parents=True, exist_ok=True)
@@ -198,4 +251,11 @@ def write_outputs(results: PandaResults, out_dir: Path) -> dict[str, Path]:
     )
     plot_trajectories(results, files["trajectories"])
     plot_distance_force(results, files["distance_force"])
+    if any(c.whole_arm for c in results.scene.conditions):
+        from .whole_arm import plot_closest_approach, plot_geom_distance
+
+        files["geom_distance"] = plot_geom_distance(results, out_dir / "panda_geom_distance.png")
+        files["closest_approach"] = plot_closest_approach(
+            results, out_dir / "panda_closest_approach.png"
+        )
     return files

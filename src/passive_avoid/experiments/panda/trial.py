@@ -70,7 +70,6 @@ def build_model(scene: PandaScene) -> Any:
     obstacle geoms renamed ``obstacle_<index>``."""
     import mujoco
 
-
     spec = panda_spec(**scene.robot)
     spec.option.enableflags |= mujoco.mjtEnableBit.mjENBL_ENERGY
     index = 0
@@ -161,6 +160,7 @@ def run_trial(
     force = np.empty((steps, 3))
     push_force = np.zeros((steps, 3))
     qpos = np.empty((steps, 7))
+    qvel = np.empty((steps, 7))
     saturated = np.zeros(steps, dtype=bool)
     contact = np.zeros(steps, dtype=bool)
     geom_distance = np.empty(steps)
@@ -220,6 +220,7 @@ def run_trial(
         desired[k] = command.desired_velocity
         force[k] = command.force
         qpos[k] = data.qpos[arm.qpos_index]
+        qvel[k] = data.qvel[arm.dof_index]
     arm.forward()
     energy[steps] = data.energy[0] + data.energy[1]
     wall = time.perf_counter() - started
@@ -232,6 +233,7 @@ def run_trial(
         push_force=push_force,
         box_distance=cores.distance(position)[:, measured].min(axis=1),
         qpos=qpos,
+        qvel=qvel,
         torque_saturated=saturated,
         cube_contact=contact,
         geom_distance=geom_distance,

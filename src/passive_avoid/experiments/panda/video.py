@@ -1,7 +1,8 @@
 """MP4 of the first trial of each condition, side by side (``pip install "passive-avoid[video]"``).
 
-Panels, left to right: obstacle-aware (robot tinted blue), velocity-preserving (vermillion),
-undisturbed (grey); a coloured band on top of each panel repeats the colour. The trials
+Panels, left to right: the scene's first four conditions (paper scene: obstacle-aware,
+robot tinted blue; velocity-preserving, vermillion; undisturbed, grey; whole-arm, bluish
+green); a coloured band on top of each panel repeats the colour. The trials
 are replayed from their logged joint positions (the simulation is not re-run); the push
 is drawn as a purple arrow at the hand while it acts. Rendering needs an OpenGL context:
 headless, set ``MUJOCO_GL=egl`` before MuJoCo is imported (done automatically on Linux
@@ -27,7 +28,11 @@ TINTS = {
     "obstacle-aware": (0.0, 0.447, 0.698),
     "velocity-preserving": (0.835, 0.369, 0.0),
     "undisturbed": (0.5, 0.5, 0.5),
+    "whole-arm": (0.0, 0.62, 0.451),
+    "undisturbed-whole-arm": (0.337, 0.706, 0.914),
 }
+#: Panels of the MP4: the first conditions of the scene.
+PANELS = 4
 GREY = (0.5, 0.5, 0.5)
 PUSH_RGBA = (0.8, 0.475, 0.655, 1.0)
 BAND = 8  # px
@@ -37,11 +42,12 @@ class VideoUnavailableError(PassiveAvoidError, ImportError):
     """imageio/imageio-ffmpeg are missing, or no OpenGL context could be created."""
 
 
-def _camera():
+def _camera(settings):
     camera = mujoco.MjvCamera()
     camera.type = mujoco.mjtCamera.mjCAMERA_FREE
-    camera.lookat[:] = (0.2, -0.08, 0.34)
-    camera.distance, camera.azimuth, camera.elevation = 1.6, 215.0, -30.0
+    camera.lookat[:] = settings.lookat
+    camera.distance = settings.distance
+    camera.azimuth, camera.elevation = settings.azimuth, settings.elevation
     return camera
 
 
@@ -61,7 +67,7 @@ def _push_arrow(renderer, hand: np.ndarray, force: np.ndarray) -> None:
     scene.ngeom += 1
 
 
-def _panel(renderer, arm: PandaArm, trial: TrialResult, k: int, tint, option, camera):
+def _panel(renderer, arm: PandaArm, trial: TrialResult, k: int, tint, option, camera, body):
     model, data = arm.model, arm.data
     rgba = model.geom_rgba
     rgba[arm.robot_geoms, :3] = 0.45 + 0.55 * np.asarray(tint)
@@ -70,7 +76,7 @@ def _panel(renderer, arm: PandaArm, trial: TrialResult, k: int, tint, option, ca
     renderer.update_scene(data, camera=camera, scene_option=option)
     push = trial.log.push_force[k]
     if np.any(push):
-        _push_arrow(renderer, data.xipos[arm.hand_id].copy(), push)
+        _push_arrow(renderer, data.xipos[body].copy(), push)
     image = renderer.render().copy()
     image[:BAND] = (255 * np.asarray(tint)).astype(np.uint8)
     return image
@@ -92,7 +98,7 @@ def render_video(
         ) from error
     scene = results.scene
     settings = scene.video
-    trials = [results.condition_trials(c.name)[0] for c in scene.conditions]
+    trials = [results.condition_trials(c.name)[0] for c in scene.conditions[:PANELS]]
     arm = PandaArm(build_model(scene))
     try:
         renderer = mujoco.Renderer(arm.model, height=settings.height, width=settings.width)
@@ -101,9 +107,10 @@ def render_video(
             f"cannot create an OpenGL context for rendering ({error}); headless, run with "
             "MUJOCO_GL=egl (needs libEGL) or MUJOCO_GL=osmesa"
         ) from error
+    push_body = arm.body_id(scene.push.body)
     option = mujoco.MjvOption()
     option.geomgroup[:] = 1  # show group 1: the translucent margin box
-    camera = _camera()
+    camera = _camera(settings)
     dt = scene.timestep
     every = max(1, round(1.0 / (settings.fps * dt)))
     indices = range(0, trials[0].steps, every)
@@ -119,7 +126,14 @@ def render_video(
             frame = np.concatenate(
                 [
                     _panel(
-                        renderer, arm, trial, k, TINTS.get(trial.condition, GREY), option, camera
+                        renderer,
+                        arm,
+                        trial,
+                        k,
+                        TINTS.get(trial.condition, GREY),
+                        option,
+                        camera,
+                        push_body,
                     )
                     for trial in trials
                 ],

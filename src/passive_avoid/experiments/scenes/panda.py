@@ -157,15 +157,23 @@ class ExperimentSpec:
 
 @dataclass(frozen=True)
 class VideoSpec:
-    """Panel size [px] and frame rate of the MP4."""
+    """Panel size [px], frame rate and camera (``lookat`` [m], ``distance`` [m],
+    ``azimuth`` and ``elevation`` [deg], MuJoCo's free camera) of the MP4."""
 
     width: int
     height: int
     fps: int
+    lookat: Any = (0.2, -0.08, 0.34)
+    distance: float = 1.6
+    azimuth: float = 215.0
+    elevation: float = -30.0
 
     def __post_init__(self) -> None:
         convert(self, as_count, ("width", "height"), minimum=16, maximum=4096)
         convert(self, as_count, ("fps",), minimum=1, maximum=120)
+        convert(self, as_vector, ("lookat",), dimension=3)
+        convert(self, as_scalar, ("distance",), positive=True)
+        convert(self, as_scalar, ("azimuth", "elevation"))
 
 
 @dataclass(frozen=True)

@@ -252,6 +252,11 @@ class WholeArmController:
         self._model_kinematics = (model, kinematics, spheres)
         return kinematics, spheres
 
+    def spheres_for(self, arm: PandaArm) -> LinkSpheres:
+        """The spheres the controller uses on ``arm``'s model (those a joint moves), in the
+        order of :class:`BodyPoints`."""
+        return self._kinematics(arm)[1]
+
     # -- the torque law -------------------------------------------------------------------
     def sphere_kinematics(self, arm: PandaArm) -> tuple[np.ndarray, np.ndarray]:
         """Sphere centres ``x_i`` (S, 3) [m] and translational Jacobians ``J_i`` (S, 3, 7)

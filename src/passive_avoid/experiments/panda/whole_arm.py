@@ -1,0 +1,184 @@
+"""Whole-arm avoidance on the Panda: the claims of the ``whole-arm`` experiment and its two
+figures (beyond the paper; see ``docs/panda.md``, "Whole-arm avoidance").
+
+* :func:`whole_arm_claims`: the goals set for the whole-arm controller, checked against
+  the trials (contacts, closest distance of any geom with 95 % CIs, time to reach);
+* :func:`plot_geom_distance`: the closest distance of any robot geom over time, per
+  condition (first trial full, mean dashed, +- one std band);
+* :func:`plot_closest_approach`: the arm at its closest approach to the obstacles in the
+  first trial of each pushed condition, its spheres coloured by ``w`` (top and side views;
+  orthographic projections of spheres are circles of their radius).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from ...robots.panda.arm import PandaArm
+from ..claims import Claim
+from ..reporting.plotting import DARK, REDDISH_PURPLE, pyplot
+from .figures import _color, _label
+from .results import PandaResults
+from .trial import build_model, make_controller
+
+#: The conditions compared: whole-arm against the TCP-only controller and the baseline.
+WHOLE_ARM = "whole-arm"
+TCP_ONLY = "obstacle-aware"
+BASELINE = "velocity-preserving"
+
+
+def _mm(summary) -> str:
+    return (
+        f"{1e3 * summary.closest_distance_mean:.0f} mm, 95 % CI "
+        f"[{1e3 * summary.closest_distance_ci_low:.0f}, "
+        f"{1e3 * summary.closest_distance_ci_high:.0f}]"
+    )
+
+
+def whole_arm_claims(results: PandaResults) -> list[Claim]:
+    """The whole-arm goals against the trials (needs the conditions ``whole-arm``,
+    ``obstacle-aware``, ``velocity-preserving``, ``undisturbed`` and
+    ``undisturbed-whole-arm``)."""
+    by_name = {s.condition: s for s in results.summaries}
+    ours, tcp, base = by_name[WHOLE_ARM], by_name[TCP_ONLY], by_name[BASELINE]
+    still, still_ours = by_name["undisturbed"], by_name["undisturbed-whole-arm"]
+    ratio = still_ours.time_to_reach_mean / still.time_to_reach_mean
+    experiment = "whole arm"
+    return [
+        Claim(
+            experiment,
+            "Pushed toward the pole, the whole-arm controller never touches an obstacle.",
+            f"contacts: {ours.collisions}/{ours.trials} whole-arm, {tcp.collisions}/"
+            f"{tcp.trials} TCP-only obstacle-aware, {base.collisions}/{base.trials} "
+            "velocity-preserving",
+            ours.collisions == 0,
+        ),
+        Claim(
+            experiment,
+            "Its closest distance of any geom is larger than that of the TCP-only "
+            "obstacle-aware and the velocity-preserving controllers (95 % CIs apart).",
+            f"whole-arm {_mm(ours)}; TCP-only {_mm(tcp)}; velocity-preserving {_mm(base)}",
+            ours.closest_distance_ci_low
+            > max(tcp.closest_distance_ci_high, base.closest_distance_ci_high),
+        ),
+        Claim(
+            experiment,
+            "Undisturbed, it reaches the attractor within 10 % of the TCP-only time.",
+            f"{still_ours.time_to_reach_mean:.2f} s vs {still.time_to_reach_mean:.2f} s "
+            f"({100 * (ratio - 1):+.1f} %); undisturbed closest distance "
+            f"{1e3 * still_ours.closest_distance_mean:.0f} vs "
+            f"{1e3 * still.closest_distance_mean:.0f} mm (the posture's share)",
+            bool(abs(ratio - 1) <= 0.10),
+        ),
+    ]
+
+
+def plot_geom_distance(results: PandaResults, path: Path) -> Path:
+    """Closest distance of any moving robot geom to the measured obstacles over time."""
+    plt = pyplot()
+    scene = results.scene
+    fig, ax = plt.subplots(figsize=(7.5, 4.0))
+    push = scene.push
+    ax.axvspan(push.time - 0.5 * push.duration, push.time + 0.5 * push.duration,
+               color=REDDISH_PURPLE, alpha=0.15, linewidth=0, label="push (nominal window)")  # fmt: skip
+    for name in (c.name for c in scene.conditions):
+        trials = results.condition_trials(name)
+        time = trials[0].log.time
+        distance = 1000.0 * np.stack([t.log.geom_distance for t in trials])
+        color = _color(name)
+        ax.plot(time, distance[0], color=color, linewidth=1.4, label=_label(name))
+        mean, std = distance.mean(axis=0), distance.std(axis=0)
+        ax.plot(time, mean, color=color, linewidth=1.0, linestyle="--")
+        ax.fill_between(time, mean - std, mean + std, color=color, alpha=0.2, linewidth=0)
+    ax.axhline(0.0, color="black", linewidth=0.8)
+    ax.set_ylim(bottom=-5.0)
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel("closest distance of any robot geom [mm]")
+    ax.legend(fontsize=7.5, loc="upper right", frameon=True, framealpha=0.9, edgecolor="none")
+    fig.suptitle(
+        f"Closest distance of the arm to the pole ({results.summaries[0].trials} trials per "
+        "condition; full: first trial, dashed: mean, band: ± 1 std)",
+        fontsize=9,
+    )
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, bbox_inches="tight")
+    plt.close(fig)
+    return path
+
+
+def _obstacle_outline(ax, obstacle, axes: tuple[int, int]) -> None:
+    """Draw an upright cylinder or a box core (and nothing else) in a projection."""
+    from matplotlib.patches import Circle, Rectangle
+
+    i, j = axes
+    center = obstacle.center
+    if hasattr(obstacle, "half_length"):  # a vertical cylinder
+        r, h = obstacle.radius, obstacle.half_length
+        if j == 1:
+            ax.add_patch(Circle((center[i], center[j]), r, color=DARK, zorder=1))
+        else:
+            ax.add_patch(Rectangle((center[i] - r, center[j] - h), 2 * r, 2 * h, color=DARK,
+                                   zorder=1))  # fmt: skip
+    else:
+        half = 0.5 * obstacle.axes_lengths
+        ax.add_patch(Rectangle((center[i] - half[i], center[j] - half[j]), 2 * half[i],
+                               2 * half[j], color=DARK, alpha=0.6, zorder=1))  # fmt: skip
+
+
+def plot_closest_approach(results: PandaResults, path: Path) -> Path:
+    """The arm at its closest approach in the first trial of each pushed condition, spheres
+    coloured by ``w`` (computed from the configuration: ``w`` does not depend on the
+    velocity)."""
+    from matplotlib.collections import PatchCollection
+    from matplotlib.patches import Circle
+
+    plt = pyplot()
+    scene = results.scene
+    names = [c.name for c in scene.conditions if c.pushed]
+    arm = PandaArm(build_model(scene))
+    probe = make_controller(scene, next(c for c in scene.conditions if c.whole_arm))
+    cores = scene.build_obstacles(without_margin=True)
+    fig, axes = plt.subplots(2, len(names), figsize=(3.4 * len(names), 6.4), squeeze=False)
+    cmap = plt.get_cmap("viridis")
+    for column, name in enumerate(names):
+        trial = results.condition_trials(name)[0]
+        k = int(np.argmin(trial.log.geom_distance))
+        arm.reset(trial.log.qpos[k])
+        command = probe.command(arm)
+        x, w = command.body.position, command.body.weight
+        spheres = probe._kinematics(arm)[1]
+        for row, (i, j) in enumerate(((0, 1), (0, 2))):
+            ax = axes[row, column]
+            for obstacle in cores:
+                _obstacle_outline(ax, obstacle, (i, j))
+            order = np.argsort(x[:, 3 - i - j])  # draw far spheres first
+            patches = [Circle((x[s, i], x[s, j]), spheres.radii[s]) for s in order]
+            collection = PatchCollection(patches, cmap=cmap, alpha=0.75, edgecolor="0.3",
+                                         linewidth=0.4, zorder=2)  # fmt: skip
+            collection.set_array(w[order])
+            collection.set_clim(0.0, 1.0)
+            ax.add_collection(collection)
+            ax.plot(*trial.log.position[: k + 1][:, [i, j]].T, color=_color(name),
+                    linewidth=1.2, zorder=3)  # fmt: skip
+            ax.set_aspect("equal")
+            ax.set_xlim(-0.55, 0.45)
+            ax.set_ylim(*((-0.6, 0.45) if j == 1 else (0.0, 1.0)))
+            ax.set_xlabel("x [m]")
+            ax.set_ylabel("yz"[j - 1] + " [m]")
+            if row == 0:
+                ax.set_title(
+                    f"{_label(name)}\nt = {trial.log.time[k]:.2f} s, closest "
+                    f"{1e3 * trial.log.geom_distance[k]:.0f} mm", fontsize=8, color=_color(name)
+                )  # fmt: skip
+    fig.subplots_adjust(wspace=0.45, hspace=0.3, right=0.86)
+    bar = fig.add_axes((0.89, 0.3, 0.015, 0.4))
+    fig.colorbar(collection, cax=bar, label="w of the body spheres (eq:weight_function)")
+    fig.suptitle("The arm at its closest approach (first trial; top: top view, bottom: side view)",
+                 fontsize=9)  # fmt: skip
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, bbox_inches="tight")
+    plt.close(fig)
+    return path
