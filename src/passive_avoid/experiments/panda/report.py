@@ -81,7 +81,8 @@ def table_rows(results: PandaResults) -> list[tuple[str, list[str]]]:
             (
                 "Closest distance, 95 % CI of the mean [mm]",
                 [
-                    f"[{1000 * s.closest_distance_ci_low:.0f}, {1000 * s.closest_distance_ci_high:.0f}]"
+                    f"[{1000 * s.closest_distance_ci_low:.0f}, "
+                    f"{1000 * s.closest_distance_ci_high:.0f}]"
                     for s in ordered
                 ],
             )

@@ -81,8 +81,8 @@ def plot_geom_distance(results: PandaResults, path: Path) -> Path:
     scene = results.scene
     fig, ax = plt.subplots(figsize=(7.5, 4.0))
     push = scene.push
-    ax.axvspan(push.time - 0.5 * push.duration, push.time + 0.5 * push.duration,
-               color=REDDISH_PURPLE, alpha=0.15, linewidth=0, label="push (nominal window)")  # fmt: skip
+    window = (push.time - 0.5 * push.duration, push.time + 0.5 * push.duration)
+    ax.axvspan(*window, color=REDDISH_PURPLE, alpha=0.15, linewidth=0, label="push (nominal)")
     for name in (c.name for c in scene.conditions):
         trials = results.condition_trials(name)
         time = trials[0].log.time
