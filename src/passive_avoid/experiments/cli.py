@@ -108,12 +108,15 @@ def _run_scenes(scenes: list[Any], args: argparse.Namespace, robot: Any = None) 
         sections: list[str] = []
         extra: dict = {}
         extra_claims = []
-        if robot is not None:
-            print("robot arm (MuJoCo): conditions x trials", file=sys.stderr)
-            section, summary, extra_claims = run_robot(robot, out, args.seed, _stderr_line)
+        robots = [] if robot is None else robot if isinstance(robot, list) else [robot]
+        for item in robots:
+            print(f"robot arm (MuJoCo), {getattr(item, 'name', item)}: conditions x trials",
+                  file=sys.stderr)  # fmt: skip
+            section, summary, claims = run_robot(item, out, args.seed, _stderr_line)
             sections.append(section)
             extra.update(summary)
-            if not extra_claims:
+            extra_claims = extra_claims + claims
+            if not claims:
                 print("  skipped: " + section.splitlines()[2], file=sys.stderr)
         elapsed = time.perf_counter() - started
         report = write_outputs(
@@ -142,9 +145,10 @@ def _run_scenes(scenes: list[Any], args: argparse.Namespace, robot: Any = None) 
 
 def _reproduce(args: argparse.Namespace) -> int:
     from ..robots.panda import simulation_available
-    from .scenes import BUILTIN_SCENES, PANDA_SCENE, load_scene
+    from .scenes import BUILTIN_SCENES, PANDA_SCENE, PANDA_WHOLE_ARM_SCENE, load_scene
 
-    choices = [*BUILTIN_SCENES, PANDA_SCENE]
+    panda_scenes = (PANDA_SCENE, PANDA_WHOLE_ARM_SCENE)
+    choices = [*BUILTIN_SCENES, *panda_scenes]
     names = list(BUILTIN_SCENES)
     if args.only:
         unknown = sorted(set(args.only) - set(choices))
@@ -154,11 +158,12 @@ def _reproduce(args: argparse.Namespace) -> int:
                 f"choose from {', '.join(choices)}"
             )
         names = [n for n in names if n in args.only]
-    wants_robot = not args.only or PANDA_SCENE in args.only
-    robot = PANDA_SCENE if wants_robot else None
-    if robot is not None and simulation_available():
-        robot = load_scene(PANDA_SCENE)
-    return _run_scenes([load_scene(n) for n in names], args, robot)
+    robots = [n for n in panda_scenes if not args.only or n in args.only]
+    if simulation_available():
+        robots = [load_scene(n) for n in robots]
+    elif robots:
+        robots = robots[:1]  # one "skipped" section says how to install the simulator
+    return _run_scenes([load_scene(n) for n in names], args, robots)
 
 
 def _run(args: argparse.Namespace) -> int:
@@ -256,6 +261,12 @@ def _verify(args: argparse.Namespace) -> int:
 
     started = time.perf_counter()
     scenes = args.scenes or list(DEFAULT_SCENES)
+    if not args.scenes:
+        from ..robots.panda import simulation_available
+        from .scenes import PANDA_WHOLE_ARM_SCENE
+
+        if simulation_available():  # the whole-arm checks on the Panda
+            scenes.append(PANDA_WHOLE_ARM_SCENE)
     verification = verify(
         scenes,
         samples=args.samples,
@@ -357,7 +368,7 @@ def build_parser() -> argparse.ArgumentParser:
         "--only",
         nargs="+",
         metavar="NAME",
-        help="run only these experiments (scene names, or 'panda')",
+        help="run only these experiments (scene names, 'panda' or 'panda_whole_arm')",
     )
     reproduce.set_defaults(handler=_reproduce)
 
@@ -436,7 +447,8 @@ def build_parser() -> argparse.ArgumentParser:
         "scenes",
         nargs="*",
         metavar="SCENE",
-        help="scene files or built-in names (default: the paper's scenes)",
+        help="scene files or built-in names (default: the paper's scenes, and the whole-arm "
+        "Panda scene with [sim])",
     )
     check.add_argument("--samples", type=_count(1), default=2000, help="states sampled per scene")
     check.add_argument("--seed", type=_count(0), default=0, help="seed of the sampling")

@@ -63,19 +63,28 @@ def run_robot(
         )
         return text, {"panda": "skipped: passive-avoid[sim] not installed"}, []
     from .panda.experiment import run_experiment
-    from .panda.report import markdown_table, results_record
+    from .panda.report import is_paper_scene, markdown_table, results_record
+    from .panda.whole_arm import whole_arm_claims
 
-    results = run_experiment(seed=seed, out_dir=out / "panda", progress=progress, scene=scene)
+    folder = scene.name
+    results = run_experiment(seed=seed, out_dir=out / folder, progress=progress, scene=scene)
     figures = [p for p in results.files.values() if Path(p).suffix == ".png"]
-    text = "\n".join(
-        [
-            "## Franka Panda in MuJoCo (tab:evaluation_on_robot_arm)",
-            "",
-            "The paper's robot experiment, simulated (see docs/panda.md for how the "
-            "simulation differs from the lab). Outputs in `panda/`.",
-            "",
-            markdown_table(results),
-        ]
-        + [f"![{Path(p).stem}](panda/{Path(p).name})" for p in figures]
+    paper = is_paper_scene(results)
+    heading = (
+        "## Franka Panda in MuJoCo (tab:evaluation_on_robot_arm)"
+        if paper
+        else f"## Franka Panda in MuJoCo: {scene.title} (beyond the paper)"
     )
-    return text, {"panda": results_record(results)}, robot_claims(results)
+    intro = (
+        "The paper's robot experiment, simulated (see docs/panda.md for how the "
+        f"simulation differs from the lab). Outputs in `{folder}/`."
+        if paper
+        else "Whole-arm avoidance: a link, not the TCP, at risk (see docs/panda.md, "
+        f'"Whole-arm avoidance"). Outputs in `{folder}/`.'
+    )
+    text = "\n".join(
+        [heading, "", intro, "", markdown_table(results)]
+        + [f"![{Path(p).stem}]({folder}/{Path(p).name})" for p in figures]
+    )
+    claims = robot_claims(results) if paper else whole_arm_claims(results)
+    return text, {folder: results_record(results)}, claims

@@ -4,7 +4,9 @@ For each controller of a scene: passivity outside the non-passive region
 (eq:passivity_condition), the discrete energy balance and BIBO behaviour under bounded
 disturbances (theorem:passivity), the eigenvalues of ``I - dt M^-1 D`` (appendix lemma),
 the flat-wall collision bound (lemma:damping_collision_avoidance) and continuity of the
-force across every switching surface. Checks whose assumptions are violated on purpose
+force across every switching surface; for a Panda scene with a whole-arm condition (needs
+``[sim]``), whole-arm passivity on sampled arm states and the per-trial energy balance
+(:mod:`.whole_arm`). Checks whose assumptions are violated on purpose
 (gains above the bound, the marginal gain on the bound) are expected to fail, and the
 report says so.
 """
@@ -22,7 +24,7 @@ import numpy as np
 from ... import __version__
 from ...control import ObstacleAwareController
 from ..reporting.report import table_row
-from ..scenes import Scene, load_scene
+from ..scenes import PandaScene, Scene, load_scene
 from .collision import check_collision
 from .continuity import check_continuity
 from .discrete import check_discrete
@@ -49,8 +51,14 @@ class Verification(NamedTuple):
         return [r for r in self.results if not r.as_expected]
 
 
-def verify_scene(scene: Scene, samples: int = 2000, seed: int = 0) -> list[CheckResult]:
-    """Every check for every controller of ``scene``."""
+def verify_scene(
+    scene: Scene | PandaScene, samples: int = 2000, seed: int = 0
+) -> list[CheckResult]:
+    """Every check for every controller of ``scene`` (a Panda scene: the whole-arm checks)."""
+    if isinstance(scene, PandaScene):
+        from .whole_arm import verify_panda
+
+        return verify_panda(scene, samples, seed)
     rng = np.random.default_rng(seed)
     obstacles = scene.build_obstacles()
     field = scene.dynamics.build(obstacles)
