@@ -130,6 +130,7 @@ def test_run_experiment_writes_table_record_and_figures(tmp_path):
         "obstacle-aware",
         "velocity-preserving",
         "undisturbed",
+        "whole-arm",
     ]
     assert all(s.trials == 2 for s in results.summaries)
     assert results.timing.real_time_factor > 1.0
@@ -139,7 +140,7 @@ def test_run_experiment_writes_table_record_and_figures(tmp_path):
     assert record["seed"] == 3 and record["trials_per_condition"] == 2
     assert record["passive_avoid_version"] == results.version
     assert record["scene"]["push"]["magnitude"] == 32.0
-    assert len(record["trials"]) == 6 and "applied_direction" in record["trials"][0]["push"]
+    assert len(record["trials"]) == 8 and "applied_direction" in record["trials"][0]["push"]
     table = markdown_table(results)
     for paper_value in (
         "105 ± 21",
@@ -152,7 +153,7 @@ def test_run_experiment_writes_table_record_and_figures(tmp_path):
         assert paper_value in table
     lines = table.splitlines()
     assert sum(line.startswith("|---") for line in lines) == 1 and "Collisions" in table
-    assert lines[0].count("|") == 5  # label column + the paper's three columns
+    assert lines[0].count("|") == 6  # label column + the paper's three columns + whole-arm
 
 
 def test_cli_runs_and_returns_zero(tmp_path, capsys):
