@@ -185,7 +185,8 @@ def run_trial(
         applied = arm.apply_torque(command.torque)
         saturated[k] = bool(np.any(np.abs(command.torque) >= limits))
         qdot = arm.qdot
-        damping_torque = arm.jacobian()[:3].T @ command.force
+        jacobian = command.tcp.jacobian if whole_arm else command.jacobian
+        damping_torque = jacobian[:3].T @ command.force
         if whole_arm:
             damping_torque += command.body_torque
             body_weight[k] = command.body.weight

@@ -6,12 +6,14 @@
   controller classes as the point-mass experiments: :class:`~passive_avoid.control.\
 ObstacleAwareController` or :class:`~passive_avoid.control.VelocityPreservingController`,
   with ``f`` from :class:`~passive_avoid.avoidance.ModulationAvoider` (eq:modulated_ds).
-  One ``obstacles.evaluate(x)`` per step feeds both.
 * ``e_rot = log(R_des R^T)``: the quaternion offset in angle-axis form (paper); the paper
   names only ``p_alpha`` (5.5); ``d_alpha`` damps the hand's rotation.
 * **Reading (J^+):** the paper writes the pseudo-inverse ``J^+``. A task-space force maps
   to joint torques by the transpose, ``tau = J^T F`` (virtual work; the authors' lab code
   does this too); ``J^+`` would map a *velocity* to joint velocities.
+* One call each of the velocity field and the damping per step, each with the obstacles
+  evaluated inside its compiled kernel (cheaper than passing one evaluation around
+  through the Python checks).
 * ``N tau_0`` keeps the redundant seventh DoF in check: ``tau_0 = k (q_rest - q) - d qdot``
   projected by the dynamically consistent null-space projector
   ``N = I - J^T Lambda J M^{-1}``, ``Lambda = (J M^{-1} J^T)^{-1}`` (Khatib), so that the
@@ -28,9 +30,11 @@ Nothing is stored on the object between calls; each call returns a :class:`TaskC
 
 from __future__ import annotations
 
+from math import inf
 from typing import Any, NamedTuple
 
 import numpy as np
+from scipy.linalg.lapack import dposv as _positive_definite_solve
 
 from ..._validation import as_scalar
 from ...avoidance import ModulationAvoider, VelocityField
@@ -54,6 +58,7 @@ class TaskCommand(NamedTuple):
         orientation_error: ``log(R_des R^T)`` [rad], (3,).
         margin_distance: Signed distance of ``x`` to the controller's obstacle (the
             margin-inflated cube) [m]; ``inf`` without obstacles.
+        jacobian: The TCP's geometric Jacobian ``[J_p; J_r]`` at the state, (6, 7).
     """
 
     torque: np.ndarray
@@ -63,6 +68,7 @@ class TaskCommand(NamedTuple):
     velocity: np.ndarray
     orientation_error: np.ndarray
     margin_distance: float
+    jacobian: np.ndarray
 
 
 class TaskSpaceController:
@@ -70,9 +76,10 @@ class TaskSpaceController:
 
     Args:
         damping: The damping controller giving ``D (f - xdot)`` (3-D).
-        velocity_field: The desired velocity ``f(x)``; a :class:`ModulationAvoider` on
-            ``obstacles`` shares its obstacle evaluation with ``damping``.
-        obstacles: The obstacles (3-D); used for the shared geometry.
+        velocity_field: The desired velocity ``f(x)`` (e.g. a :class:`ModulationAvoider`
+            on ``obstacles``).
+        obstacles: The obstacles (3-D); ``TaskCommand.margin_distance`` is measured to
+            them.
         orientation: Desired TCP orientation quaternion (w, x, y, z).
         p_alpha: Orientation stiffness [N m/rad] (paper: 5.5).
         d_alpha: Orientation damping [N m s/rad].
@@ -110,9 +117,7 @@ class TaskSpaceController:
         self.damping = damping
         self.velocity_field = velocity_field
         self.obstacles = obstacles
-        self._shares_geometry = (
-            isinstance(velocity_field, ModulationAvoider) and velocity_field.obstacles is obstacles
-        )
+        self._fused_field = isinstance(velocity_field, ModulationAvoider)
         self.desired_rotation = quaternion_to_matrix(orientation)
         self.p_alpha = as_scalar(p_alpha, "p_alpha", nonnegative=True)
         self.d_alpha = as_scalar(d_alpha, "d_alpha", nonnegative=True)
@@ -136,22 +141,17 @@ class TaskSpaceController:
         x = arm.data.site_xpos[arm.site_id].copy()
         xdot = twist[:3]
         omega = twist[3:]
-        if len(self.obstacles):
-            geometry = self.obstacles.evaluate(x, check=False)
-            margin_distance = float(geometry.distance.min())
-        else:
-            geometry, margin_distance = None, float("inf")
-        if self._shares_geometry:
-            f = self.velocity_field.evaluate(x, geometry)
-        else:
-            f = self.velocity_field.evaluate(x)
-        force = self.damping.force(x, xdot, f, geometry)
+        # the field and the damping each evaluate the obstacles inside their fused kernel:
+        # twice the (compiled) geometry, but a third of the Python of passing it around
+        f = self.velocity_field(x) if self._fused_field else self.velocity_field.evaluate(x)
+        force = self.damping.force(x, xdot, f)
+        margin_distance = float(self.obstacles.min_distance(x)) if len(self.obstacles) else inf
         rotation = arm.data.site_xmat[arm.site_id].reshape(3, 3)
         e_rot = orientation_error(self.desired_rotation, rotation)
         wrench = np.concatenate([force, self.p_alpha * e_rot - self.d_alpha * omega])
         torque = jacobian.T @ wrench + self._null_space(arm, jacobian, x, q, qdot)
         torque += arm.bias() if self.compensation == "bias" else arm.gravity()
-        return TaskCommand(torque, force, f, x, xdot, e_rot, margin_distance)
+        return TaskCommand(torque, force, f, x, xdot, e_rot, margin_distance, jacobian)
 
     def rest_configuration(self, x: np.ndarray) -> np.ndarray:
         """``q_rest`` for the TCP at ``x`` (the ready pose turned to the TCP's azimuth)."""
@@ -167,5 +167,9 @@ class TaskSpaceController:
         posture -= self.null_damping * qdot
         # rows of J M^{-1} (M is factorised by mj_step1); then Lambda^{-1} = J M^{-1} J^T.
         j_minv = arm.solve_mass(jacobian)
-        task_part = np.linalg.solve(j_minv @ jacobian.T, j_minv @ posture)
+        inverse_inertia = j_minv @ jacobian.T
+        rhs = j_minv @ posture
+        _, task_part, info = _positive_definite_solve(inverse_inertia, rhs)  # LAPACK dposv
+        if info != 0:  # singular J (not positive definite): least squares
+            task_part = np.linalg.lstsq(inverse_inertia, rhs, rcond=None)[0]
         return posture - jacobian.T @ task_part

@@ -282,7 +282,7 @@ class WholeArmController:
         """The torque law at the arm's current state (call after ``arm.forward()``)."""
         tcp = self.task.command(arm)
         kin, spheres = self._kinematics(arm)
-        qdot_d = self.nominal_joint_velocity(arm.jacobian()[:3], tcp.desired_velocity)
+        qdot_d = self.nominal_joint_velocity(tcp.jacobian[:3], tcp.desired_velocity)
         data = arm.data
         s = len(spheres)
         out = [np.empty((s, 3)) for _ in range(6)]
