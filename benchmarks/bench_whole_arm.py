@@ -8,8 +8,8 @@ Prints, with the machine's load average before each block:
    whole-arm trial, cycled): the TCP-only law, and the whole-arm law with about 20 spheres
    and 5 obstacles, with the shipped model (all spheres) and 5 obstacles, and with the
    shipped model on the whole-arm scene's 2 obstacles.
-2. Its breakdown for the ~20-sphere, 5-obstacle case: MuJoCo calls (the TCP Jacobian, twice
-   per step, and the mass-matrix solve of the null space), the library's compiled kernels
+2. Its breakdown for the ~20-sphere, 5-obstacle case: MuJoCo calls (the TCP Jacobian and
+   the mass-matrix solve of the null space), the library's compiled kernels
    (the TCP's geometry, modulation and damping force, and the one whole-arm call), and
    the rest (Python: argument handling, small NumPy products, result tuples).
 3. The simulation's real-time factor: one 6 s trial of the whole-arm scene per condition
@@ -103,7 +103,7 @@ def breakdown(arm: PandaArm, controller: WholeArmController, states, repeats: in
     arm.forward()
     task = controller.task
     jacobian = arm.jacobian()
-    mujoco_us = 2 * np.median(time_call(arm.jacobian, repeats))
+    mujoco_us = np.median(time_call(arm.jacobian, repeats))
     mujoco_us += np.median(time_call(lambda: arm.solve_mass(jacobian), repeats))
     # the TCP's kernels, on prepared arrays
     x = arm.data.site_xpos[arm.site_id].reshape(1, 3).copy()
@@ -181,7 +181,7 @@ def main() -> None:
     mujoco_us, tcp_us, body_us = breakdown(arm, controller, states, repeats)
     print(f"\n2. breakdown, 20 spheres x 5 obstacles [us] ({load()})")
     print(f"   total (median)                         {total:8.1f}")
-    print(f"   MuJoCo (TCP Jacobian x2, solve M)      {mujoco_us:8.1f}")
+    print(f"   MuJoCo (TCP Jacobian, solve M)         {mujoco_us:8.1f}")
     print(f"   library kernels: TCP geometry/DS/force {tcp_us:8.1f}")
     print(f"   library kernels: one whole-arm call    {body_us:8.1f}")
     print(f"   Python and NumPy (the rest)            {total - mujoco_us - tcp_us - body_us:8.1f}")

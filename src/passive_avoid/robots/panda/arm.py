@@ -245,9 +245,14 @@ class PandaArm:
         robot = self.moving_geoms
         best, which = max_distance, -1
         for geom in np.asarray(geoms).tolist():
+            # the bounding spheres' gap is a lower bound of the distance: nearest pairs
+            # first, and none whose gap cannot beat the best distance so far
             gap = np.linalg.norm(d.geom_xpos[robot] - d.geom_xpos[geom], axis=1)
             gap -= m.geom_rbound[robot] + m.geom_rbound[geom]
-            for robot_geom in robot[gap < best].tolist():
+            for index in np.argsort(gap).tolist():
+                if gap[index] >= best:
+                    break
+                robot_geom = int(robot[index])
                 value = mujoco.mj_geomDistance(m, d, robot_geom, geom, best, None)
                 if value < best:
                     best, which = value, robot_geom

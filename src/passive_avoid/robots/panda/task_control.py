@@ -145,7 +145,11 @@ class TaskSpaceController:
         # twice the (compiled) geometry, but a third of the Python of passing it around
         f = self.velocity_field(x) if self._fused_field else self.velocity_field.evaluate(x)
         force = self.damping.force(x, xdot, f)
-        margin_distance = float(self.obstacles.min_distance(x)) if len(self.obstacles) else inf
+        margin_distance = (
+            float(self.obstacles._evaluate(x.reshape(1, 3)).distance.min())
+            if len(self.obstacles)
+            else inf
+        )
         rotation = arm.data.site_xmat[arm.site_id].reshape(3, 3)
         e_rot = orientation_error(self.desired_rotation, rotation)
         wrench = np.concatenate([force, self.p_alpha * e_rot - self.d_alpha * omega])
