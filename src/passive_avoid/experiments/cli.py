@@ -28,6 +28,8 @@ from .. import __version__
 from ..exceptions import InvalidParameterError, PassiveAvoidError
 
 PROG = "passive-avoid"
+#: Runs per noise level of ``reproduce`` and ``run`` (the paper's protocol is 10).
+DEFAULT_EPOCHS = 1000
 
 
 class _Parser(argparse.ArgumentParser):
@@ -81,59 +83,78 @@ def _require_matplotlib() -> None:
         ) from error
 
 
-def _run_scenes(scenes: list[Any], args: argparse.Namespace, robot: Any = None) -> int:
-    """Run point-mass scenes (and the Panda scene ``robot``) into ``args.out``."""
+def _run_scenes(
+    scenes: list[Any], args: argparse.Namespace, robot: Any = None, *, reproduction: bool = False
+) -> int:
+    """Run point-mass scenes (and the Panda scene ``robot``) into ``args.out``: figures,
+    data, the paper's claims where they apply, the sensitivity re-runs, the report."""
     from . import run_scene, total_steps
-    from .claims import check_claims
+    from .claims import has_claims
     from .point_mass import figures
+    from .point_mass.report import build_report, write_data
+    from .point_mass.sensitivity import QUICK_EPOCHS, run_sensitivity
     from .reporting.outputs import staged_directory
-    from .reporting.report import write_outputs
-    from .robot import run_robot
+    from .reporting.report import write_report
+    from .reporting.verdicts import Verdict, count_verdicts
+    from .robot import QUICK_DURATION, run_robot
 
     _require_matplotlib()
     started = time.perf_counter()
+    mode = args.sensitivity
+    rerun_epochs = args.epochs if mode == "full" else min(args.epochs, QUICK_EPOCHS)
+    size = f"point mass {rerun_epochs} epochs per noise level"
+    if robot is not None:
+        size += (
+            ", robot the scene's trials"
+            if mode == "full"
+            else f", robot trials of {QUICK_DURATION:g} s"
+        )
     with staged_directory(args.out) as out:
         figure_dir = out / "figures"
-        results, written = [], {}
+        results, written, choices = [], {}, []
         for scene in scenes:
             with _progress_bar(total_steps(scene, args.epochs), scene.name) as bar:
                 result = run_scene(scene, epochs=args.epochs, seed=args.seed, progress=bar.update)
             results.append(result)
             written[scene.name] = figures.scene_figures(result, figure_dir)
-        written["analysis"] = figures.passivity_figure(figure_dir)
-        written["analysis"] += figures.damping_basis_figure(figure_dir)
-        sections: list[str] = []
-        extra: dict = {}
-        extra_claims = []
+            if mode != "off" and has_claims(scene.name):
+                choices += run_sensitivity(result, rerun_epochs, args.seed, _stderr_line)
+        section = None
         if robot is not None:
             print("robot arm (MuJoCo): conditions x trials", file=sys.stderr)
-            section, summary, extra_claims = run_robot(robot, out, args.seed, _stderr_line)
-            sections.append(section)
-            extra.update(summary)
-            if not extra_claims:
-                print("  skipped: " + section.splitlines()[2], file=sys.stderr)
+            section = run_robot(robot, out, args.seed, _stderr_line, sensitivity=mode)
+            if not section.claims:
+                print("  skipped: " + section.lines[0], file=sys.stderr)
+        write_data(results, out)
         elapsed = time.perf_counter() - started
-        report = write_outputs(
+        report = build_report(
             results,
-            out,
             command=_command_line(),
             seed=args.seed,
             epochs=args.epochs,
             elapsed=elapsed,
             figures=written,
-            extra_sections=sections,
-            extra_summary=extra,
-            extra_claims=extra_claims,
+            choices=choices,
+            sensitivity=mode,
+            sensitivity_size=size,
+            robot=section,
+            robot_scene=robot,
+            reproduction=reproduction,
         )
-    claims = [c for r in results for c in check_claims(r)] + extra_claims
+        path = write_report(report, out)
+    claims = [c for s in report.claims for c in s.claims]
+    if not claims:
+        print(f"\nwrote {args.out / path.name} in {elapsed:.1f} s")
+        return 0
+    counts = count_verdicts(claims)
     print(
-        f"\nwrote {args.out / report.name} ({len(claims)} claims: "
-        f"{sum(c.holds is True for c in claims)} hold, "
-        f"{sum(c.holds is False for c in claims)} do not) in {elapsed:.1f} s"
+        f"\nwrote {args.out / path.name} in {elapsed:.1f} s: {counts.total} claims, "
+        f"{counts.holds} hold, {counts.fails} fail, {counts.inconclusive} inconclusive"
     )
+    marks = {Verdict.HOLDS: "holds", Verdict.FAILS: "FAILS", Verdict.INCONCLUSIVE: "inconclusive"}
     for claim in claims:
-        mark = {True: "holds", False: "FAILS", None: "n/a  "}[claim.holds]
-        print(f"  [{mark}] {claim.experiment}: {claim.paper}")
+        depends = f" [depends on {'; '.join(claim.depends_on)}]" if claim.depends_on else ""
+        print(f"  [{marks[claim.verdict]:<12}] {claim.experiment}: {claim.quote}{depends}")
     return 0
 
 
@@ -155,7 +176,7 @@ def _reproduce(args: argparse.Namespace) -> int:
     robot = PANDA_SCENE if wants_robot else None
     if robot is not None and simulation_available():
         robot = load_scene(PANDA_SCENE)
-    return _run_scenes([load_scene(n) for n in names], args, robot)
+    return _run_scenes([load_scene(n) for n in names], args, robot, reproduction=True)
 
 
 def _run(args: argparse.Namespace) -> int:
@@ -287,10 +308,18 @@ def _add_outputs(parser: argparse.ArgumentParser, default_out: str) -> None:
     parser.add_argument(
         "--epochs",
         type=_count(1),
-        default=10,
-        help="runs per noise level (default 10, the paper's)",
+        default=DEFAULT_EPOCHS,
+        help=f"runs per noise level (default {DEFAULT_EPOCHS}, enough for firm verdicts "
+        "where the effect allows; 10 is the paper's protocol)",
     )
     parser.add_argument("--seed", type=_count(0), default=0, help="seed of the noise (default 0)")
+    parser.add_argument(
+        "--sensitivity",
+        choices=("quick", "full", "off"),
+        default="quick",
+        help="re-run the claims under the readings that can flip them: quick (default; "
+        "200 epochs, short robot trials), full (the main run's sizes; minutes) or off",
+    )
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -16,7 +16,16 @@ from pathlib import Path
 
 import numpy as np
 
-from ..reporting.plotting import BLUE, DARK, GREY, ORANGE, REDDISH_PURPLE, VERMILLION, pyplot
+from ..reporting.plotting import (
+    BLUE,
+    DARK,
+    GREY,
+    ORANGE,
+    REDDISH_PURPLE,
+    VERMILLION,
+    pyplot,
+    save_figure,
+)
 from .results import PandaResults
 
 COLORS = {"obstacle-aware": BLUE, "velocity-preserving": VERMILLION, "undisturbed": GREY}
@@ -66,7 +75,7 @@ def _draw_obstacle(ax, center: np.ndarray, side: float, margin: float) -> None:
             side,
             facecolor=CUBE_COLOR,
             edgecolor="none",
-            label="cube (0.16 m)",
+            label=f"cube ({side:g} m)",
             zorder=2,
         )
     )
@@ -83,8 +92,9 @@ def _varying_width_line(ax, xy: np.ndarray, width: np.ndarray, color: str, label
     )
 
 
-def plot_trajectories(results: PandaResults, path: Path) -> Path:
-    """Side (y-z) and top (x-y) views of the first trial of each condition."""
+def plot_trajectories(results: PandaResults, out: Path) -> list[Path]:
+    """Side (y-z) and top (x-y) views of the first trial of each condition, saved as
+    ``out/panda_trajectories.png`` and ``.svg``."""
     plt = _pyplot()
     scene = results.scene
     cube = scene.build_obstacles()[0]
@@ -143,14 +153,12 @@ def plot_trajectories(results: PandaResults, path: Path) -> Path:
     fig.legend(handles, labels, loc="lower center", ncol=4, frameon=False, fontsize=8)
     fig.suptitle("Franka Panda in MuJoCo: TCP paths around the cube (first trial)")
     fig.tight_layout(rect=(0, 0.1, 1, 0.97))
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, bbox_inches="tight")
-    plt.close(fig)
-    return path
+    return save_figure(fig, out, "panda_trajectories")
 
 
-def plot_distance_force(results: PandaResults, path: Path) -> Path:
-    """Distance to the cube and control force over time, per condition."""
+def plot_distance_force(results: PandaResults, out: Path) -> list[Path]:
+    """Distance to the cube and control force over time, per condition, saved as
+    ``out/panda_distance_force.png`` and ``.svg``."""
     plt = _pyplot()
     scene = results.scene
     fig, (top, bottom) = plt.subplots(2, 1, figsize=(7.5, 6.2), sharex=True)
@@ -212,7 +220,4 @@ def plot_distance_force(results: PandaResults, path: Path) -> Path:
         f"Distance and force over time ({trials} trials per condition; full line: first trial)"
     )
     fig.tight_layout()
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, bbox_inches="tight")
-    plt.close(fig)
-    return path
+    return save_figure(fig, out, "panda_distance_force")

@@ -9,9 +9,10 @@ import sys
 from pathlib import Path
 from typing import Any, NamedTuple
 
-import numpy as np
-
 from ...robots.panda._deps import require_mujoco
+from ..reporting.report import jsonable
+from ..reporting.statistics import wilson_interval
+from ..reporting.tables import markdown_table as table
 from .metrics import ConditionSummary
 from .results import PandaResults
 
@@ -49,6 +50,11 @@ def _paper(value: PaperValue | None, metric: str, digits: int) -> str:
     return _pm(getattr(value, f"{metric}_mean"), getattr(value, f"{metric}_std"), digits)
 
 
+def _collisions(summary: ConditionSummary) -> str:
+    low, high = wilson_interval(summary.collisions, summary.trials)
+    return f"{summary.collisions}/{summary.trials} ({100 * low:.0f}-{100 * high:.0f} %)"
+
+
 def table_rows(results: PandaResults) -> list[tuple[str, list[str]]]:
     """The table as ``(row label, one cell per condition)`` in the paper's column order."""
     ordered: list[ConditionSummary] = list(results.summaries)
@@ -70,7 +76,10 @@ def table_rows(results: PandaResults) -> list[tuple[str, list[str]]]:
             [_pm(s.max_force_mean, s.max_force_std, 2) for s in ordered],
         ),
         ("Maximum force [N], paper", [_paper(p, "max_force", 2) for p in paper]),
-        ("Collisions with the box, simulated", [f"{s.collisions}/{s.trials}" for s in ordered]),
+        (
+            "Collisions with the box, simulated (Wilson 95 %)",
+            [_collisions(s) for s in ordered],
+        ),
         (
             "Time to reach the attractor [s], simulated",
             [
@@ -96,9 +105,8 @@ def _caption(results: PandaResults) -> str:
 def markdown_table(results: PandaResults) -> str:
     """The table in Markdown (for the reproduce report and ``docs/panda.md``)."""
     names = [s.condition for s in results.summaries]
-    header = "| | " + " | ".join(_header(n) for n in names) + " |"
-    lines = [header, "|---|" + "---:|" * len(names)]
-    lines += [f"| {label} | " + " | ".join(cells) + " |" for label, cells in table_rows(results)]
+    rows = [[label, *cells] for label, cells in table_rows(results)]
+    lines = table(["", *(_header(n) for n in names)], rows, "l" + "r" * len(names))
     return "\n".join(lines) + "\n\n" + _caption(results) + "\n"
 
 
@@ -120,20 +128,6 @@ def text_table(results: PandaResults) -> str:
             + "  ".join(c.rjust(w) for c, w in zip(cells, widths, strict=True))
         )
     return "\n".join(out) + "\n" + _caption(results) + "\n"
-
-
-def _clean(value: Any) -> Any:
-    if isinstance(value, float):
-        return None if math.isnan(value) else value
-    if isinstance(value, np.ndarray):
-        return [_clean(float(v)) for v in value.tolist()]
-    if isinstance(value, np.floating | np.integer | np.bool_):
-        return _clean(value.item())
-    if isinstance(value, dict):
-        return {k: _clean(v) for k, v in value.items()}
-    if isinstance(value, list | tuple):
-        return [_clean(v) for v in value]
-    return value
 
 
 def results_record(results: PandaResults) -> dict[str, Any]:
@@ -176,11 +170,12 @@ def results_record(results: PandaResults) -> dict[str, Any]:
         },
         "trials": trials,
     }
-    return _clean(record)
+    return jsonable(record)
 
 
 def write_outputs(results: PandaResults, out_dir: Path) -> dict[str, Path]:
-    """Write the tables, the JSON record and the two figures into ``out_dir``."""
+    """Write the tables, the JSON record and the two figures (PNG and SVG) into
+    ``out_dir``; the paths by kind (the figures' kinds name their PNG)."""
     from .figures import plot_distance_force, plot_trajectories
 
     out_dir.mkdir(parents=True, exist_ok=True)
@@ -188,14 +183,16 @@ def write_outputs(results: PandaResults, out_dir: Path) -> dict[str, Path]:
         "table_md": out_dir / "panda_table.md",
         "table_txt": out_dir / "panda_table.txt",
         "json": out_dir / "panda_results.json",
-        "trajectories": out_dir / "panda_trajectories.png",
-        "distance_force": out_dir / "panda_distance_force.png",
     }
     files["table_md"].write_text(markdown_table(results), encoding="utf-8")
     files["table_txt"].write_text(text_table(results), encoding="utf-8")
     files["json"].write_text(
         json.dumps(results_record(results), indent=1) + "\n", encoding="utf-8"
     )
-    plot_trajectories(results, files["trajectories"])
-    plot_distance_force(results, files["distance_force"])
+    for kind, plot in (
+        ("trajectories", plot_trajectories),
+        ("distance_force", plot_distance_force),
+    ):
+        png, svg = plot(results, out_dir)
+        files[kind], files[f"{kind}_svg"] = png, svg
     return files

@@ -16,6 +16,7 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
+from ...analysis import discrete_stability
 from ...avoidance import LinearAttractor, ModulationAvoider, RotatedLinear
 from ...control import VelocityPreservingController
 from ...plants import PointMass
@@ -23,7 +24,16 @@ from ...simulation import Impulse, Trajectory, simulate
 from ..reporting.runs import RunTable
 from ..reporting.statistics import summarize, wilson_interval
 from ..scenes import Scene
-from .metrics import run_metrics
+from .metrics import (
+    OPEN_ORBIT,
+    PERIOD_TOLERANCE,
+    SETTLE_TOLERANCE,
+    ErrorMetrics,
+    OrbitMetrics,
+    error_metrics,
+    orbit_metrics,
+    run_metrics,
+)
 
 #: Runs kept with full states per (controller, level) for the example-trajectory panels.
 EXAMPLE_RUNS = 10
@@ -38,7 +48,9 @@ RUN_COLUMNS = {
                     "collided", "max_force", "final_distance", "closest_time"),
     "gain_sweep": ("scene", "controller", "integrator", "gain_factor", "s_follow", "s_compliant",
                    "spectral_radius", "initial_error", "error_after_one_step", "final_error",
-                   "final_apparent_error", "final_distance", "behaviour"),
+                   "final_apparent_error", "final_distance", "behaviour", "error_growth",
+                   "error_alternation", "bounded", "orbit_spread", "orbit_period", "orbit_closure",
+                   "tail_distance_min", "tail_distance_max", "settle_step"),
 }  # fmt: skip
 
 
@@ -60,7 +72,12 @@ class LevelSummary(NamedTuple):
 
 
 class GainRun(NamedTuple):
-    """One run of a gain sweep (discrete-time scenes); errors in m/s, distance in m."""
+    """One run of a gain sweep (discrete-time scenes); errors in m/s, distances in m.
+
+    ``error_growth`` and ``error_alternation`` are :class:`~.metrics.ErrorMetrics` of
+    the velocity error; ``bounded`` to ``settle_step`` the :class:`~.metrics.OrbitMetrics`
+    of the positions (``tail_distance`` split into its min and max).
+    """
 
     integrator: str
     factor: float
@@ -73,6 +90,15 @@ class GainRun(NamedTuple):
     final_apparent_error: float
     final_distance: float
     behaviour: str
+    error_growth: float = float("nan")
+    error_alternation: float = float("nan")
+    bounded: bool = True
+    orbit_spread: float = float("nan")
+    orbit_period: int = 0
+    orbit_closure: float = float("inf")
+    tail_distance_min: float = float("nan")
+    tail_distance_max: float = float("nan")
+    settle_step: int = -1
 
 
 class SceneResult(NamedTuple):
@@ -262,8 +288,9 @@ def _noise_sweep(scene: Scene, epochs: int, seed: int, progress: Progress | None
 
 
 def _errors(field, trajectory: Trajectory) -> tuple[np.ndarray, np.ndarray]:
-    """Velocity error ``|xdot - f(x)|`` and the error visible in the positions,
-    ``|(x_{t+1} - x_t) / dt - f(x_t)|``, along a single-agent trajectory."""
+    """Velocity error vectors ``xdot - f(x)`` ``(T + 1, N)`` and the norm of the error
+    visible in the positions, ``|(x_{t+1} - x_t) / dt - f(x_t)|`` ``(T,)``, along a
+    single-agent trajectory (inf where the run has diverged)."""
     with np.errstate(all="ignore"):
         positions = trajectory.position[:, 0]
         velocities = trajectory.velocity[:, 0]
@@ -273,31 +300,36 @@ def _errors(field, trajectory: Trajectory) -> tuple[np.ndarray, np.ndarray]:
         desired = np.full(positions.shape, np.nan)
         if ok.any():
             desired[ok] = field.evaluate(np.ascontiguousarray(positions[ok]))
-        error = np.linalg.norm(velocities - desired, axis=-1)
+        error = velocities - desired
         dt = trajectory.time[1] - trajectory.time[0]
         apparent = np.linalg.norm(np.diff(positions, axis=0) / dt - desired[:-1], axis=-1)
-    return np.where(np.isfinite(error), error, np.inf), np.where(
-        np.isfinite(apparent), apparent, np.inf
-    )
+    error = np.where(np.isfinite(error), error, np.inf)
+    return error, np.where(np.isfinite(apparent), apparent, np.inf)
 
 
-def _behaviour(error: np.ndarray, final_distance: float, has_attractor: bool) -> str:
-    """Classify a gain-sweep run from its velocity error (and attractor distance)."""
+def _behaviour(
+    error: np.ndarray, errors: ErrorMetrics, orbit: OrbitMetrics, has_attractor: bool
+) -> str:
+    """A label of a gain-sweep run for the tables and figures (the claims use the
+    numbers, not this label)."""
     initial = max(error[0], 1e-12)
-    tail = error[-max(len(error) // 10, 2) :]
-    if not np.all(np.isfinite(tail)) or tail.max() > 1e3 * initial:
+    if not orbit.bounded or not np.isfinite(errors.growth) or error[-1] > 1e3 * initial:
         return "diverges"
     if has_attractor:
-        return (
-            "converges"
-            if final_distance < 0.05
-            else "limit cycle (bounded, attractor not reached)"
-        )
+        if orbit.settle_step >= 0:
+            return f"converges (within {SETTLE_TOLERANCE:g} m from step {orbit.settle_step})"
+        if orbit.period:
+            return f"limit cycle (period {orbit.period} steps)"
+        if orbit.closure <= PERIOD_TOLERANCE:
+            return "limit cycle (closed orbit)"
+        if orbit.closure <= OPEN_ORBIT:
+            return "bounded, nearly closed orbit"
+        return "bounded, does not settle"
     if error[1] < 1e-9 * initial:
         return "deadbeat (corrected in one step)"
-    if tail.max() < 1e-6 * initial:
+    if error[-1] < 1e-6 * initial:
         return "converges"
-    if tail.max() > 0.5 * initial:
+    if error[-1] > 0.5 * initial:
         return "oscillates without decaying"
     return "decays slowly"
 
@@ -331,14 +363,18 @@ def _gain_sweep(scene: Scene, seed: int, progress: Progress | None) -> SceneResu
                     progress=_ticker(progress),
                 )
             trajectories[f"{integrator}/k={factor:g}"] = result
-            error, apparent = _errors(field, result)
+            error_vectors, apparent = _errors(field, result)
+            with np.errstate(all="ignore"):
+                error = np.linalg.norm(error_vectors, axis=-1)
+            errors = error_metrics(error_vectors)
+            orbit = orbit_metrics(result.position[:, 0], attractor)
             with np.errstate(all="ignore"):
                 final = (
                     float(np.linalg.norm(result.final_position[0] - attractor))
                     if attractor is not None
                     else float("nan")
                 )
-            radius = max(abs(1 - plant.dt * s / plant.smallest_mass) for s in (s_f, s_c))
+            radius = discrete_stability((s_f, s_c), plant.mass, plant.dt).spectral_radius
             run = GainRun(
                 integrator,
                 float(factor),
@@ -350,7 +386,15 @@ def _gain_sweep(scene: Scene, seed: int, progress: Progress | None) -> SceneResu
                 float(error[-1]),
                 float(apparent[-1]),
                 final,
-                _behaviour(error, final, has_attractor),
+                _behaviour(error, errors, orbit, has_attractor),
+                errors.growth,
+                errors.alternation,
+                orbit.bounded,
+                orbit.spread,
+                orbit.period,
+                orbit.closure,
+                *orbit.tail_distance,
+                orbit.settle_step,
             )
             gains.append(run)
             for key, value in zip(columns, (scene.name, "baseline", *run), strict=True):

@@ -12,8 +12,6 @@ report says so.
 from __future__ import annotations
 
 import json
-import platform
-from datetime import UTC, datetime
 from pathlib import Path
 from typing import NamedTuple
 
@@ -21,7 +19,8 @@ import numpy as np
 
 from ... import __version__
 from ...control import ObstacleAwareController
-from ..reporting.report import table_row
+from ..reporting.report import jsonable, now, provenance
+from ..reporting.tables import markdown_table
 from ..scenes import Scene, load_scene
 from .collision import check_collision
 from .continuity import check_continuity
@@ -105,12 +104,11 @@ def write_report(verification: Verification, out: Path, command: str = "") -> Pa
     out.mkdir(parents=True, exist_ok=True)
     results = verification.results
     expected_failures = [r for r in results if r.expected == "fails"]
+    assumed = [r for r in results if r.expected == "holds"]
     lines = [
         "# passive-avoid: verification of the paper's guarantees",
         "",
-        f"- passive-avoid {__version__}, NumPy {np.__version__}, Python "
-        f"{platform.python_version()}; {datetime.now(UTC):%Y-%m-%d %H:%M UTC}",
-        f"- command: `{command}`" if command else "- called from Python",
+        *(f"- {line}" for line in provenance(command, now())),
         f"- scenes: {', '.join(verification.scenes)}; {verification.samples} sampled states "
         f"per scene; seed {verification.seed}",
         "",
@@ -119,20 +117,29 @@ def write_report(verification: Verification, out: Path, command: str = "") -> Pa
         f"- {len(results)} checks; {sum(r.as_expected for r in results)} as expected, "
         f"**{len(verification.unexpected)} unexpected**.",
         f"- Where the paper's assumptions hold: "
-        f"{sum(r.outcome == 'holds' for r in results if r.expected == 'holds')} of "
-        f"{sum(r.expected == 'holds' for r in results)} hold (0 violations means all).",
+        f"{sum(r.outcome == 'holds' for r in assumed)} of {len(assumed)} hold, "
+        f"{sum(r.outcome == 'fails' for r in assumed)} fail.",
         f"- Where they are violated on purpose (gains above or on the discrete bound): "
         f"{sum(r.outcome == 'fails' for r in expected_failures)} of "
         f"{len(expected_failures)} fail, as expected.",
         "",
         "## Checks",
         "",
-        "| check | subject | claim | expected | measured | outcome |",
-        "|---|---|---|---|---|---|",
+        *markdown_table(
+            ["check", "subject", "claim", "expected", "measured", "outcome"],
+            [
+                [
+                    r.check,
+                    r.subject,
+                    r.claim,
+                    r.expected,
+                    r.measured,
+                    r.outcome if r.as_expected else f"**{r.outcome} (unexpected)**",
+                ]
+                for r in results
+            ],
+        ),
     ]
-    for r in results:
-        mark = r.outcome if r.as_expected else f"**{r.outcome} (unexpected)**"
-        lines.append(table_row([r.check, r.subject, r.claim, r.expected, r.measured, mark]))
     path = out / "verification.md"
     path.write_text("\n".join(lines) + "\n", encoding="utf-8")
     record = {
@@ -145,7 +152,7 @@ def write_report(verification: Verification, out: Path, command: str = "") -> Pa
         "results": [r._asdict() for r in results],
     }
     (out / "verification.json").write_text(
-        json.dumps(record, indent=2, default=float) + "\n", encoding="utf-8"
+        json.dumps(jsonable(record), indent=2, default=float) + "\n", encoding="utf-8"
     )
     return path
 
