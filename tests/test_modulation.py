@@ -44,6 +44,7 @@ def test_single_obstacle_equals_the_closed_form(n, tail_effect, rng):
 
 @pytest.mark.parametrize("n", [2, 3, 4])
 def test_velocity_never_points_into_an_obstacle_on_its_surface(n, rng):
+    checked = 0
     for _ in range(5):
         scene = random_scene(rng, n, 4)
         ds = pa.ModulationAvoider(pa.ConstantVelocity(unit(rng, n)), scene)
@@ -64,6 +65,8 @@ def test_velocity_never_points_into_an_obstacle_on_its_surface(n, rng):
         f = ds(x)
         radial = np.einsum("pi,pi->p", f, geometry.normal[:, 0])
         assert np.all(radial[on_surface & nearest] >= -1e-9)
+        checked += int(np.count_nonzero(on_surface & nearest))
+    assert checked >= 250  # of the 1000 surface points, those not hidden by another obstacle
 
 
 def test_far_obstacle_does_not_change_the_single_obstacle_result(rng):
