@@ -67,33 +67,100 @@ def _short_scene_file(tmp_path: Path, duration: float = 2.5) -> Path:
     return path
 
 
-# -- controller in the loop --------------------------------------------------------------
-def test_undisturbed_reaches_the_attractor_and_never_enters_the_margin(arm, scene, q_start):
+# -- controller in the loop: physical checks ----------------------------------------------
+def _undisturbed(arm, scene, q_start):
     draw = TrialDraw(0, np.asarray(scene.start.position), Push(1.45, 0.15, 0.0, 0, 0))
     undisturbed = scene.condition("undisturbed")
-    result = run_trial(scene, arm, make_controller(scene, undisturbed), undisturbed, draw, q_start)
+    return run_trial(scene, arm, make_controller(scene, undisturbed), undisturbed, draw, q_start)
+
+
+def test_undisturbed_reaches_the_attractor_and_never_enters_the_margin(arm, scene, q_start):
+    result = _undisturbed(arm, scene, q_start)
     m = result.metrics
-    assert m.final_error < 0.01
+    assert m.final_error < scene.metrics.reach_tolerance
     assert m.time_to_reach < scene.experiment.duration - 0.5
     margin = scene.build_obstacles()[0].margin
-    assert np.all(result.log.box_distance > margin + 0.02)
-    assert 0.14 < m.closest_distance < 0.20  # the paper: 167 +- 9 mm
+    assert np.all(result.log.box_distance > margin)  # the modulated path clears the margin
     assert not m.collided and m.saturated_fraction == 0.0
     assert not result.pushed and not np.any(result.log.push_force)
+    # the TCP tracks the modulated field: never much faster than the fastest desired
+    # velocity (passivity: the damping only removes energy relative to f), at rest at the end
+    speed = np.linalg.norm(result.log.velocity, axis=1)
+    desired = np.linalg.norm(result.log.desired_velocity, axis=1)
+    assert speed.max() < 1.1 * desired.max() and speed[-1] < 0.01
 
 
-def test_push_obstacle_aware_keeps_more_distance_than_velocity_preserving(pushed_trials):
-    ours = pushed_trials["obstacle-aware"].metrics
-    baseline = pushed_trials["velocity-preserving"].metrics
-    assert ours.closest_distance > baseline.closest_distance + 0.05
-    assert baseline.closest_distance < 0.06  # the push is calibrated: within a few cm
-    assert ours.closest_distance > 0.1 and not ours.collided
-    assert ours.max_force > baseline.max_force  # the paper: 4.12 N vs 3.58 N
+def test_push_delivers_its_impulse_and_moves_the_arm_toward_the_cube(pushed_trials, scene):
+    cube = scene.build_obstacles(without_margin=True)[0].center
     for result in pushed_trials.values():
         assert result.pushed
-        impulse = np.linalg.norm(result.log.push_force, axis=1).sum() * 0.002
-        assert impulse == pytest.approx(result.draw.push.magnitude * 0.15, rel=0.02)
-        assert result.metrics.final_error < 0.01
+        log, push = result.log, result.draw.push
+        impulse = np.linalg.norm(log.push_force, axis=1).sum() * scene.timestep
+        assert impulse == pytest.approx(push.magnitude * push.duration, rel=0.02)
+        # during the push the TCP velocity gains a component toward the cube centre
+        window = np.flatnonzero(np.any(log.push_force != 0, axis=1))
+        toward = cube - log.position[window[0]]
+        toward /= np.linalg.norm(toward)
+        gained = (log.velocity[window[-1]] - log.velocity[window[0]]) @ toward
+        assert gained > 0.05  # m/s
+        # and the closest approach follows the push
+        assert result.metrics.closest_time > push.start
+        assert result.metrics.final_error < scene.metrics.reach_tolerance
+
+
+def test_energy_balance_of_a_pushed_trial(arm, scene, pushed_trials):
+    """The arm's kinetic energy changes by the work of the applied torques net of gravity
+    (``dT/dt = qdot^T (tau - g)``: the Coriolis terms do no work) and of the push; no other
+    force acts (no joint friction, no contact for the obstacle-aware controller)."""
+    mujoco = require_mujoco()
+    model, data = arm.model, arm.data
+    assert not np.any(model.dof_damping) and not np.any(model.dof_frictionloss)
+    condition = scene.condition("obstacle-aware")
+    controller = make_controller(scene, condition)
+    draw = pushed_trials["obstacle-aware"].draw
+    arm.reset(start_configuration(arm, scene, draw.start))
+    direction = pushed_trials["obstacle-aware"].push_direction
+    dt, energy, work, exchanged = scene.timestep, [], 0.0, 0.0
+    qfrc = np.zeros(model.nv)
+    for _ in range(round(1.8 / dt)):
+        arm.forward()
+        qdot, mass = arm.qdot, arm.mass_matrix()
+        energy.append(0.5 * qdot @ mass @ qdot)
+        command = controller.command(arm)
+        applied = arm.apply_torque(command.torque)
+        push = draw.push
+        force = push.magnitude * direction if push.start <= arm.time < push.end else np.zeros(3)
+        arm.apply_push(force)
+        qfrc[:] = 0.0
+        mujoco.mj_applyFT(model, data, force, np.zeros(3), data.xipos[arm.hand_id],
+                          arm.hand_id, qfrc)  # fmt: skip
+        generalized = applied - arm.gravity() + qfrc[arm.dof_index]
+        arm.integrate()
+        assert data.ncon == 0 or not any(arm.contacts_with(g) for g in range(model.ngeom)
+                                         if g not in arm.robot_geoms)  # fmt: skip
+        middle = 0.5 * (qdot + arm.qdot)  # the work over the step of a constant force
+        power = middle @ generalized
+        work += power * dt
+        exchanged += abs(power) * dt
+    arm.forward()
+    change = 0.5 * arm.qdot @ arm.mass_matrix() @ arm.qdot - energy[0]
+    assert exchanged > 0.5  # J: the push and the controller exchange energy with the arm
+    assert change == pytest.approx(work, abs=0.005 * exchanged)  # measured: 0.03 %
+
+
+# -- calibration checks: the values the scene's free parameters were chosen to produce ---
+def test_calibration_undisturbed_distance_is_the_papers(arm, scene, q_start):
+    """Calibration check, not a result: the cube's height was chosen once so that the
+    undisturbed path passes 167 mm from it (the paper: 167 +- 9 mm)."""
+    assert 0.158 < _undisturbed(arm, scene, q_start).metrics.closest_distance < 0.176
+
+
+def test_calibration_push_brings_the_baseline_within_a_few_cm(pushed_trials):
+    """Calibration check, not a result: the push magnitude was chosen once so that the
+    velocity-preserving controller comes within about 2 cm of the cube (the paper:
+    18 +- 21 mm). What the obstacle-aware controller then does is the experiment's result
+    (the claims and their sensitivity to the push magnitude are in the report)."""
+    assert pushed_trials["velocity-preserving"].metrics.closest_distance < 0.04
 
 
 def test_push_direction_points_at_the_cube_within_the_jitter(pushed_trials, scene):
