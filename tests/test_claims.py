@@ -235,13 +235,25 @@ def test_disturbance_claims_toward_obstacles():
 
 def gain(integrator: str, factor: float, **fields) -> GainRun:
     values = dict(
-        s_follow=factor, s_compliant=factor, spectral_radius=abs(1 - factor),
-        initial_error=1.0, error_after_one_step=abs(1 - factor), final_error=1.0,
-        final_apparent_error=1.0, final_distance=float("nan"), behaviour="-",
-        error_growth=abs(1 - factor), error_alternation=1.0 if factor > 1 else 0.0,
-        bounded=True, orbit_spread=1.0, orbit_period=0, orbit_closure=1.0,
-        tail_distance_min=1.0, tail_distance_max=1.2, settle_step=-1,
-    )  # fmt: skip
+        s_follow=factor,
+        s_compliant=factor,
+        spectral_radius=abs(1 - factor),
+        initial_error=1.0,
+        error_after_one_step=abs(1 - factor),
+        final_error=1.0,
+        final_apparent_error=1.0,
+        final_distance=float("nan"),
+        behaviour="-",
+        error_growth=abs(1 - factor),
+        error_alternation=1.0 if factor > 1 else 0.0,
+        bounded=True,
+        orbit_spread=1.0,
+        orbit_period=0,
+        orbit_closure=1.0,
+        tail_distance_min=1.0,
+        tail_distance_max=1.2,
+        settle_step=-1,
+    )
     values.update(fields)
     return GainRun(integrator, float(factor), **values)
 
@@ -329,27 +341,37 @@ def test_discrete_time_claims_read_the_requested_integrator():
 
 
 def trials(closest, force, collided) -> ConditionTrials:
-    return ConditionTrials(np.asarray(closest, float), np.asarray(force, float),
-                           np.asarray(collided, bool))  # fmt: skip
+    return ConditionTrials(
+        np.asarray(closest, float), np.asarray(force, float), np.asarray(collided, bool)
+    )
 
 
 def test_robot_claims_hold_fail_and_are_inconclusive(rng):
     n = 10
     ours = trials(0.13 + 0.002 * rng.standard_normal(n), 29 + rng.standard_normal(n), [0] * n)
-    base = trials(0.02 + 0.009 * rng.standard_normal(n), 22 + rng.standard_normal(n),
-                  [1] * 6 + [0] * 4)  # fmt: skip
+    base = trials(
+        0.02 + 0.009 * rng.standard_normal(n), 22 + rng.standard_normal(n), [1] * 6 + [0] * 4
+    )
     still = trials(np.full(n, 0.167), np.full(n, 17.0), [0] * n)
     verdict = _verdicts(robot_claims({OURS: ours, BASELINE: base, UNDISTURBED: still}))
-    assert verdict == {"larger_distance": HOLDS, "numerous_collisions": HOLDS,
-                       "higher_forces": HOLDS}  # fmt: skip
+    assert verdict == {
+        "larger_distance": HOLDS,
+        "numerous_collisions": HOLDS,
+        "higher_forces": HOLDS,
+    }
     # the 16 N case: no baseline collision at all, the baseline's force higher
-    weak = trials(0.094 + 0.006 * rng.standard_normal(n), 21.6 + 0.5 * rng.standard_normal(n),
-                  [0] * n)  # fmt: skip
-    ours_weak = trials(0.15 + 0.002 * rng.standard_normal(n), 18.2 + 0.3 * rng.standard_normal(n),
-                       [0] * n)  # fmt: skip
+    weak = trials(
+        0.094 + 0.006 * rng.standard_normal(n), 21.6 + 0.5 * rng.standard_normal(n), [0] * n
+    )
+    ours_weak = trials(
+        0.15 + 0.002 * rng.standard_normal(n), 18.2 + 0.3 * rng.standard_normal(n), [0] * n
+    )
     verdict = _verdicts(robot_claims({OURS: ours_weak, BASELINE: weak}))
-    assert verdict == {"larger_distance": HOLDS, "numerous_collisions": FAILS,
-                       "higher_forces": FAILS}  # fmt: skip
+    assert verdict == {
+        "larger_distance": HOLDS,
+        "numerous_collisions": FAILS,
+        "higher_forces": FAILS,
+    }
     # four trials without a collision cannot rule out 30 %; equal forces are open
     few = trials([0.05, 0.06, 0.04, 0.05], [20, 22, 21, 23], [0] * 4)
     mine = trials([0.1, 0.11, 0.09, 0.1], [21, 21, 22, 22], [0] * 4)

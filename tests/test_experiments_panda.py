@@ -132,12 +132,14 @@ def test_energy_balance_of_a_pushed_trial(arm, scene, pushed_trials):
         force = push.magnitude * direction if push.start <= arm.time < push.end else np.zeros(3)
         arm.apply_push(force)
         qfrc[:] = 0.0
-        mujoco.mj_applyFT(model, data, force, np.zeros(3), data.xipos[arm.hand_id],
-                          arm.hand_id, qfrc)  # fmt: skip
+        mujoco.mj_applyFT(
+            model, data, force, np.zeros(3), data.xipos[arm.hand_id], arm.hand_id, qfrc
+        )
         generalized = applied - arm.gravity() + qfrc[arm.dof_index]
         arm.integrate()
-        assert data.ncon == 0 or not any(arm.contacts_with(g) for g in range(model.ngeom)
-                                         if g not in arm.robot_geoms)  # fmt: skip
+        assert data.ncon == 0 or not any(
+            arm.contacts_with(g) for g in range(model.ngeom) if g not in arm.robot_geoms
+        )
         middle = 0.5 * (qdot + arm.qdot)  # the work over the step of a constant force
         power = middle @ generalized
         work += power * dt

@@ -201,8 +201,12 @@ def test_fast_avoidance_and_force_match_the_reference(n, rng):
         np.testing.assert_allclose(f, expected_f, rtol=1e-9, atol=1e-9 * np.linalg.norm(f))
         xdot = rng.standard_normal(n)
         expected_force = damping_matrix(scene, x, xdot, f) @ (f - xdot)
-        np.testing.assert_allclose(controller.force(x, xdot, f), expected_force, rtol=1e-9,
-                                   atol=1e-9 * np.linalg.norm(expected_force))  # fmt: skip
+        np.testing.assert_allclose(
+            controller.force(x, xdot, f),
+            expected_force,
+            rtol=1e-9,
+            atol=1e-9 * np.linalg.norm(expected_force),
+        )
         checked += 1
         near += min(geometry(o, x)[0] for o in scene) < GAMMA_CRITICAL
     assert checked > 50

@@ -157,8 +157,12 @@ def test_counts_are_separate_and_records_carry_the_interval():
 
 def test_a_claim_depends_on_a_choice_only_when_firm_verdicts_disagree():
     main = [claim("a", H), claim("b", H), claim("c", I), claim("d", F)]
-    reading = Reading("other", "x = 1", (claim("a", F), claim("b", I), claim("c", H),
-                                          claim("d", F)), "200 epochs")  # fmt: skip
+    reading = Reading(
+        "other",
+        "x = 1",
+        (claim("a", F), claim("b", I), claim("c", H), claim("d", F)),
+        "200 epochs",
+    )
     other = Reading("third", "x = 2", (claim("c", F),), "200 epochs")
     choice = Choice("noise order", "Which order?", "reference", (reading, other))
     marked = {c.key: c.depends_on for c in mark_dependence(main, [choice])}
@@ -195,8 +199,16 @@ def test_save_figure_writes_png_and_svg(tmp_path):
 def test_report_keeps_beyond_the_paper_sections_apart(tmp_path):
     paper = ClaimSection(PAPER, "The paper's claims", PAPER, (claim("a", H), claim("b", F)))
     beyond = ClaimSection("moving", "Moving obstacles", BEYOND, (claim("m", I),), "A study.")
-    report = Report("title", ["line"], [paper, beyond], [], [], [Section("S", ["body"])], [],
-                    {"extra": np.float64(1.5), "nan": NAN})  # fmt: skip
+    report = Report(
+        "title",
+        ["line"],
+        [paper, beyond],
+        [],
+        [],
+        [Section("S", ["body"])],
+        [],
+        {"extra": np.float64(1.5), "nan": NAN},
+    )
     path = write_report(report, tmp_path)
     text = path.read_text()
     assert "## The paper's claims" in text and "## Beyond the paper: Moving obstacles" in text

@@ -66,6 +66,10 @@ PAPER_ROBOT = "paper, tab:evaluation_on_robot_arm"
 AUTHORS_SCRIPTS = "the authors' published scripts (10 epochs, seed 0)"
 
 
+def _pct(share: float) -> str:
+    return f"{100 * share:.0f} %"
+
+
 def _fmt(value: float, ci: Interval, unit: str = "m") -> str:
     return f"{value:+.3f} {unit} [{ci.low:+.3f}, {ci.high:+.3f}]"
 
@@ -191,10 +195,10 @@ def _qualitative(result: SceneResult) -> list[Claim]:
             "identical trajectories [disturbance away from the obstacle].",
             "largest separation of the two disturbed paths relative to the largest "
             "push-induced deviation of the baseline's path (from its undisturbed path): "
-            f"nearly identical below {NEARLY_IDENTICAL:.0%}, different above "
-            f"{DIFFERENT:.0%}, inconclusive in between",
-            f"separation {gap:.3f} m = {ratio:.0%} of the deviation {deviation:.3f} m "
-            f"(toward-obstacle starts: {', '.join(f'{r:.0%}' for r in toward)}; "
+            f"nearly identical below {_pct(NEARLY_IDENTICAL)}, different above "
+            f"{_pct(DIFFERENT)}, inconclusive in between",
+            f"separation {gap:.3f} m = {_pct(ratio)} of the deviation {deviation:.3f} m "
+            f"(toward-obstacle starts: {', '.join(_pct(r) for r in toward)}; "
             f"undisturbed paths {_separation(base_u, ours_u):.3f} m apart)",
             verdict,
             estimate=ratio,
@@ -240,7 +244,7 @@ def _velocity_noise(result: SceneResult) -> list[Claim]:
             "velocity noise",
             PAPER_VELOCITY,
             "indicating that many trajectories collide with at least one obstacle",
-            f"'many' read as at least {NUMEROUS:.0%} of the baseline runs at 0.5 m/s "
+            f"'many' read as at least {_pct(NUMEROUS)} of the baseline runs at 0.5 m/s "
             "(Wilson 95 % interval)",
             _rate(base_05.collisions, base_05.n),
             share_above(base_05.collisions, base_05.n, NUMEROUS),
@@ -296,7 +300,7 @@ def _velocity_noise(result: SceneResult) -> list[Claim]:
             "velocity noise",
             AUTHORS_SCRIPTS,
             "the obstacle-aware runs collide only at 0.9 and 1.0 m/s.",
-            f"collision rate of the obstacle-aware runs below {RARE:.0%} at every level "
+            f"collision rate of the obstacle-aware runs below {_pct(RARE)} at every level "
             "below 0.9 m/s (Wilson 95 % intervals)",
             (
                 f"highest below 0.9 m/s: {_rate(rarest.collisions, rarest.n)} at "
@@ -466,7 +470,7 @@ def _discrete_time_1(result: SceneResult, integrator: str | None = None) -> list
             "; ".join(
                 f"k = {r.factor:g}: max |1 - dt s/m| = {r.spectral_radius:.2f}, error "
                 f"x{r.error_growth:.3f} per step to {r.final_error:.1e} m/s, sign flips "
-                f"{r.error_alternation:.0%}"
+                f"{_pct(r.error_alternation)}"
                 for r in high
             ),
             all_of(
@@ -495,14 +499,14 @@ def _orbit(run: GainRun) -> str:
         return "diverges"
     text = (
         f"distance to the attractor {run.tail_distance_min:.3f}-{run.tail_distance_max:.3f}"
-        f" m over the last {TAIL:.0%} of the steps"
+        f" m over the last {_pct(TAIL)} of the steps"
     )
     if run.settle_step >= 0:
         text += f", within {SETTLE_TOLERANCE:g} m from step {run.settle_step}"
     elif run.orbit_period:
         text += f", periodic with period {run.orbit_period} steps"
     elif math.isfinite(run.orbit_closure):
-        text += f", closed to {run.orbit_closure:.1%} of its size"
+        text += f", closed to {100 * run.orbit_closure:.1f} % of its size"
     return text
 
 
@@ -525,11 +529,11 @@ def _discrete_time_2(result: SceneResult, integrator: str | None = None) -> list
             PAPER_DISCRETE_2,
             "With lower damping (top left), there is a large drift of the system, which "
             "converges to a limit cycle.",
-            f"k = 0.5 ({name} update): a bounded closed orbit: over the last {TAIL:.0%} "
+            f"k = 0.5 ({name} update): a bounded closed orbit: over the last {_pct(TAIL)} "
             "of the steps the run keeps moving and every position of the second half lies "
-            f"within {PERIOD_TOLERANCE:.0%} of the orbit's size from the path it traced a "
+            f"within {_pct(PERIOD_TOLERANCE)} of the orbit's size from the path it traced a "
             "revolution before (periodic or not); fails if it settles at the attractor, "
-            f"diverges or stays more than {OPEN_ORBIT:.0%} off its earlier path",
+            f"diverges or stays more than {_pct(OPEN_ORBIT)} off its earlier path",
             _orbit(low),
             cycle,
             note="the drift is not quantified in the paper",
@@ -541,7 +545,7 @@ def _discrete_time_2(result: SceneResult, integrator: str | None = None) -> list
             "The controller with a critical stiffness of 2.0 m/dt leads to fast "
             "convergence and a stable system.",
             f"k = 2.0 ({name} update): the distance to the attractor stays below "
-            f"{SETTLE_TOLERANCE:g} m over the last {TAIL:.0%} of the steps (the step "
+            f"{SETTLE_TOLERANCE:g} m over the last {_pct(TAIL)} of the steps (the step "
             "from which it does is reported: 'fast' is not quantified)",
             _orbit(k20),
             _converges(k20),
@@ -573,7 +577,7 @@ def _discrete_time_2(result: SceneResult, integrator: str | None = None) -> list
             f"k = 2.3 ({name} update): the attractor is an unstable equilibrium "
             "(linearised error dynamics max |1 - dt s/m| above 1) and the run does not "
             f"settle there (distance above {SETTLE_TOLERANCE:g} m over the last "
-            f"{TAIL:.0%} of the steps)",
+            f"{_pct(TAIL)} of the steps)",
             f"max |1 - dt s/m| = {k23.spectral_radius:.2f}; {_orbit(k23)}",
             unstable,
             k23.spectral_radius,
@@ -683,7 +687,7 @@ def robot_claims(trials: Mapping[str, ConditionTrials]) -> list[Claim]:
             PAPER_ROBOT,
             "numerous trajectories lead to collisions with the box [velocity-preserving]; "
             "the obstacle-aware damping avoids collision",
-            f"'numerous' read as at least {NUMEROUS:.0%} of the velocity-preserving trials "
+            f"'numerous' read as at least {_pct(NUMEROUS)} of the velocity-preserving trials "
             "(Wilson 95 % interval), and no obstacle-aware trial touches the box",
             f"collisions: velocity-preserving {_rate(hits, n)}, obstacle-aware "
             f"{ours_hits}/{len(ours.collided)}",

@@ -267,7 +267,11 @@ def run_robot(
     figures = [Path(p) for p in results.files.values() if Path(p).suffix == ".png"]
     lines = [
         "The paper's robot experiment, simulated (see docs/panda.md for how the "
-        "simulation differs from the lab). Outputs in `panda/`.",
+        "simulation differs from the lab). Outputs in `panda/`. Two values are calibrated, "
+        "not results: the cube's height (chosen for the undisturbed 167 mm) and the push "
+        f"magnitude ({scene.push.magnitude:g} N, chosen for the velocity-preserving "
+        "controller's ~2 cm); the sensitivity tables show the claims under other pushes "
+        "and another placement.",
         "",
         panda_table(results),
         *(f"![{p.stem}](panda/{p.name})" for p in figures),

@@ -111,11 +111,26 @@ def draw_obstacles(ax, obstacles: ObstacleSet, extent, plane: tuple[int, int] = 
         X, Y, distance = _silhouette(obstacle, plane, extent)
         if not np.any(distance < 0):
             continue
-        ax.contourf(X, Y, distance, levels=[-np.inf, -max(obstacle.margin, 0.0)],
-                    colors=[OBSTACLE], alpha=0.85, zorder=2)  # fmt: skip
+        ax.contourf(
+            X,
+            Y,
+            distance,
+            levels=[-np.inf, -max(obstacle.margin, 0.0)],
+            colors=[OBSTACLE],
+            alpha=0.85,
+            zorder=2,
+        )
         if obstacle.margin > 0:
-            ax.contour(X, Y, distance, levels=[0.0], colors=[OBSTACLE], linestyles="--",
-                       linewidths=0.8, zorder=2)  # fmt: skip
+            ax.contour(
+                X,
+                Y,
+                distance,
+                levels=[0.0],
+                colors=[OBSTACLE],
+                linestyles="--",
+                linewidths=0.8,
+                zorder=2,
+            )
 
 
 def draw_field(ax, field, extent, obstacles: ObstacleSet | None) -> None:
@@ -126,8 +141,17 @@ def draw_field(ax, field, extent, obstacles: ObstacleSet | None) -> None:
     if obstacles is not None and len(obstacles):
         inside = obstacles.min_distance(points) < 0
         velocity = np.where(inside[..., None], np.nan, velocity)
-    ax.streamplot(X, Y, velocity[..., 0], velocity[..., 1], color="#BBBBBB", density=1.1,
-                  linewidth=0.6, arrowsize=0.7, zorder=1)  # fmt: skip
+    ax.streamplot(
+        X,
+        Y,
+        velocity[..., 0],
+        velocity[..., 1],
+        color="#BBBBBB",
+        density=1.1,
+        linewidth=0.6,
+        arrowsize=0.7,
+        zorder=1,
+    )
 
 
 def _frame(ax, extent, title, plane=(0, 1)):
@@ -142,8 +166,16 @@ def _frame(ax, extent, title, plane=(0, 1)):
 def _attractor(ax, scene, plane=(0, 1)):
     if scene.dynamics.attractor is not None:
         a = np.asarray(scene.dynamics.attractor, dtype=float)
-        ax.plot(a[plane[0]], a[plane[1]], marker="*", color="black", markersize=12, zorder=6,
-                linestyle="none", label="attractor")  # fmt: skip
+        ax.plot(
+            a[plane[0]],
+            a[plane[1]],
+            marker="*",
+            color="black",
+            markersize=12,
+            zorder=6,
+            linestyle="none",
+            label="attractor",
+        )
 
 
 def _panel(ax, scene, obstacles, field, points, plane, title, pad):
@@ -168,27 +200,46 @@ def disturbance_figure(result: SceneResult, out: Path) -> list[Path]:
     field = scene.dynamics.build(obstacles)
     views = planes(scene.dimension)
     fig, axes = plt.subplots(1, len(views), figsize=(7.0 * len(views), 5.2), squeeze=False)
-    paths = np.concatenate([t.position.reshape(-1, scene.dimension) for t in
-                            result.trajectories.values()])  # fmt: skip
+    paths = np.concatenate(
+        [t.position.reshape(-1, scene.dimension) for t in result.trajectories.values()]
+    )
     reference = next(iter(n for n in result.trajectories if n.endswith("/undisturbed")))
     undisturbed = result.trajectories[reference].position
     for ax, plane in zip(axes[0], views, strict=True):
         i, j = plane
         _panel(ax, scene, obstacles, field, paths, plane, scene.title, 0.4)
         for k in range(undisturbed.shape[1]):
-            ax.plot(undisturbed[:, k, i], undisturbed[:, k, j], color=UNDISTURBED, linestyle=":",
-                    linewidth=1.4, zorder=3, label="undisturbed" if k == 0 else None)  # fmt: skip
+            ax.plot(
+                undisturbed[:, k, i],
+                undisturbed[:, k, j],
+                color=UNDISTURBED,
+                linestyle=":",
+                linewidth=1.4,
+                zorder=3,
+                label="undisturbed" if k == 0 else None,
+            )
         for spec in scene.controllers:
             path = result.trajectories[f"{spec.name}/disturbed"].position
             for k in range(path.shape[1]):
-                ax.plot(path[:, k, i], path[:, k, j], color=COLORS.get(spec.name, "k"),
-                        linewidth=1.6, zorder=4,
-                        label=LABELS.get(spec.name, spec.name) if k == 0 else None)  # fmt: skip
+                ax.plot(
+                    path[:, k, i],
+                    path[:, k, j],
+                    color=COLORS.get(spec.name, "k"),
+                    linewidth=1.6,
+                    zorder=4,
+                    label=LABELS.get(spec.name, spec.name) if k == 0 else None,
+                )
         for d in scene.disturbances:
             at = undisturbed[d.step, d.start][[i, j]]
             arrow = np.asarray(d.force)[[i, j]] * scene.plant.dt / 10.0  # 0.1 m per N s
-            ax.annotate("", xy=at + arrow, xytext=at, zorder=5, annotation_clip=False,
-                        arrowprops=dict(arrowstyle="-|>", color=DISTURBANCE, lw=2.0))  # fmt: skip
+            ax.annotate(
+                "",
+                xy=at + arrow,
+                xytext=at,
+                zorder=5,
+                annotation_clip=False,
+                arrowprops=dict(arrowstyle="-|>", color=DISTURBANCE, lw=2.0),
+            )
         ax.plot([], [], color=DISTURBANCE, lw=2, label="disturbance impulse (0.1 m per N s)")
         _attractor(ax, scene, plane)
     axes[0, 0].legend(loc="lower right", fontsize=7.5, framealpha=0.9)
@@ -206,8 +257,9 @@ def noise_figure(result: SceneResult, out: Path) -> list[Path]:
     field = scene.dynamics.build(obstacles)
     views = planes(scene.dimension)
     if len(views) == 1:
-        fig, axes = plt.subplots(1, 3, figsize=(13.0, 4.0),
-                                 gridspec_kw={"width_ratios": [1.25, 1, 1]})  # fmt: skip
+        fig, axes = plt.subplots(
+            1, 3, figsize=(13.0, 4.0), gridspec_kw={"width_ratios": [1.25, 1, 1]}
+        )
     else:
         fig, grid = plt.subplots(2, 2, figsize=(11.0, 8.0))
         axes = grid.reshape(-1)
@@ -223,9 +275,15 @@ def noise_figure(result: SceneResult, out: Path) -> list[Path]:
             if trajectory.position is None:
                 continue
             for k in range(trajectory.position.shape[1]):
-                ax.plot(trajectory.position[:, k, i], trajectory.position[:, k, j],
-                        color=COLORS.get(name, "k"), linewidth=0.9, alpha=0.8, zorder=4,
-                        label=LABELS.get(name, name) if k == 0 else None)  # fmt: skip
+                ax.plot(
+                    trajectory.position[:, k, i],
+                    trajectory.position[:, k, j],
+                    color=COLORS.get(name, "k"),
+                    linewidth=0.9,
+                    alpha=0.8,
+                    zorder=4,
+                    label=LABELS.get(name, name) if k == 0 else None,
+                )
         _attractor(ax, scene, plane)
     axes[0].legend(loc="lower left", fontsize=7, framealpha=0.9)
     distance, rate = axes[len(views)], axes[len(views) + 1]
@@ -233,15 +291,33 @@ def noise_figure(result: SceneResult, out: Path) -> list[Path]:
         rows = [r for r in result.levels if r.controller == spec.name]
         color, label = COLORS.get(spec.name, DARK), LABELS.get(spec.name, spec.name)
         level = np.array([r.level for r in rows])
-        distance.fill_between(level, [r.ci_low for r in rows], [r.ci_high for r in rows],
-                              color=color, alpha=0.25, linewidth=0)  # fmt: skip
-        distance.plot(level, [r.mean for r in rows], marker="o", markersize=3.5, color=color,
-                      label=label)  # fmt: skip
-        rate.fill_between(level, [100 * r.rate_low for r in rows],
-                          [100 * r.rate_high for r in rows], color=color, alpha=0.2,
-                          linewidth=0)  # fmt: skip
-        rate.plot(level, [100 * r.collision_rate for r in rows], marker="o", markersize=3.5,
-                  color=color, label=label)  # fmt: skip
+        distance.fill_between(
+            level,
+            [r.ci_low for r in rows],
+            [r.ci_high for r in rows],
+            color=color,
+            alpha=0.25,
+            linewidth=0,
+        )
+        distance.plot(
+            level, [r.mean for r in rows], marker="o", markersize=3.5, color=color, label=label
+        )
+        rate.fill_between(
+            level,
+            [100 * r.rate_low for r in rows],
+            [100 * r.rate_high for r in rows],
+            color=color,
+            alpha=0.2,
+            linewidth=0,
+        )
+        rate.plot(
+            level,
+            [100 * r.collision_rate for r in rows],
+            marker="o",
+            markersize=3.5,
+            color=color,
+            label=label,
+        )
     distance.axhline(0.0, color="black", linewidth=0.8)
     for ax in (distance, rate):
         ax.set_xlabel(f"{experiment.noise} noise std [{experiment.unit}]")
@@ -284,11 +360,22 @@ def gain_figure(result: SceneResult, out: Path) -> list[Path]:
                 desired[ok] = field.evaluate(np.ascontiguousarray(path[ok]))
                 error = np.linalg.norm(trajectory.velocity[:, 0] - desired, axis=-1)
             color = GAIN_COLORS[index % len(GAIN_COLORS)]
-            ax.plot(*path[ok][:, list(plane)].T, color=color, linewidth=1.2, marker=".",
-                    markersize=2.5, label=f"s = {factor:g} m/dt: {run.behaviour}")  # fmt: skip
+            ax.plot(
+                *path[ok][:, list(plane)].T,
+                color=color,
+                linewidth=1.2,
+                marker=".",
+                markersize=2.5,
+                label=f"s = {factor:g} m/dt: {run.behaviour}",
+            )
             finite_paths.append(path[ok][: min(len(path), 60)][:, list(plane)])
-            err.semilogy(np.arange(len(error)), np.maximum(error, 1e-17), color=color,
-                         linewidth=1.0, label=f"s = {factor:g} m/dt")  # fmt: skip
+            err.semilogy(
+                np.arange(len(error)),
+                np.maximum(error, 1e-17),
+                color=color,
+                linewidth=1.0,
+                label=f"s = {factor:g} m/dt",
+            )
         stable = np.concatenate(finite_paths) if finite_paths else np.zeros((1, 2))
         low, high = np.percentile(stable, [1, 99], axis=0)
         pad = 0.15 * np.maximum(high - low, 1.0)
@@ -396,14 +483,25 @@ def passivity_figure(result: SceneResult, out: Path) -> list[Path]:
     fig, axes = plt.subplots(1, 2, figsize=(9.5, 4.4))
     for ax, (title, d) in zip(axes, regions, strict=True):
         inside = non_passive_region(d, state.f).contains(plane)
-        margin = passivity_margin(plane, np.broadcast_to(d, (*plane.shape, d.shape[-1])),
-                                  np.broadcast_to(state.f, plane.shape))  # fmt: skip
+        margin = passivity_margin(
+            plane,
+            np.broadcast_to(d, (*plane.shape, d.shape[-1])),
+            np.broadcast_to(state.f, plane.shape),
+        )
         if inside.any():
             ax.contourf(a, b, inside, levels=[0.5, 1.5], colors=[YELLOW], alpha=0.6)
             ax.contour(a, b, margin, levels=[0.0], colors="black", linewidths=1.2)
         ax.plot([], [], color="black", linewidth=1.2, label="xdot^T D (xdot - f) = 0")
-        ax.add_patch(plt.Circle((0, 0), np.linalg.norm(state.f), fill=False, linestyle="--",
-                                color=UNDISTURBED, label="|xdot| = |f|"))  # fmt: skip
+        ax.add_patch(
+            plt.Circle(
+                (0, 0),
+                np.linalg.norm(state.f),
+                fill=False,
+                linestyle="--",
+                color=UNDISTURBED,
+                label="|xdot| = |f|",
+            )
+        )
         ax.annotate("", xy=f2, xytext=(0, 0), arrowprops=dict(arrowstyle="-|>", color=OURS, lw=2))
         ax.text(*(f2 * 1.04), "f", color=OURS)
         ax.plot([], [], color=YELLOW, lw=6, alpha=0.6, label="non-passive region")
@@ -415,8 +513,10 @@ def passivity_figure(result: SceneResult, out: Path) -> list[Path]:
         ax.set_ylabel(f"velocity {names[1]} [m/s]")
         ax.set_title(title, fontsize=8.5)
         ax.legend(fontsize=7, loc="lower left")
-    fig.suptitle(f"{result.scene.title}: non-passive region at x = {_fmt_point(state.x)} "
-                 f"({state.where})", fontsize=9)  # fmt: skip
+    fig.suptitle(
+        f"{result.scene.title}: non-passive region at x = {_fmt_point(state.x)} ({state.where})",
+        fontsize=9,
+    )
     fig.tight_layout()
     return save_figure(fig, out, f"{result.scene.name}_passivity_region")
 
@@ -438,14 +538,36 @@ def damping_basis_figure(result: SceneResult, out: Path) -> list[Path]:
     fig, ax = plt.subplots(figsize=(6.0, 4.8))
     distance = state.obstacles.distance(points)
     for k, obstacle in enumerate(state.obstacles):
-        ax.contourf(a, b, distance[..., k], levels=[-np.inf, -max(obstacle.margin, 0.0)],
-                    colors=[OBSTACLE], alpha=0.85, zorder=2)  # fmt: skip
+        ax.contourf(
+            a,
+            b,
+            distance[..., k],
+            levels=[-np.inf, -max(obstacle.margin, 0.0)],
+            colors=[OBSTACLE],
+            alpha=0.85,
+            zorder=2,
+        )
         if obstacle.margin > 0:
-            ax.contour(a, b, distance[..., k], levels=[0.0], colors=[OBSTACLE], linestyles="--",
-                       linewidths=0.8, zorder=2)  # fmt: skip
+            ax.contour(
+                a,
+                b,
+                distance[..., k],
+                levels=[0.0],
+                colors=[OBSTACLE],
+                linestyles="--",
+                linewidths=0.8,
+                zorder=2,
+            )
     velocity = state.field(points[::8, ::8]) @ basis
-    ax.quiver(a[::8, ::8], b[::8, ::8], velocity[..., 0], velocity[..., 1], color="#BBBBBB",
-              zorder=1, width=0.003)  # fmt: skip
+    ax.quiver(
+        a[::8, ::8],
+        b[::8, ::8],
+        velocity[..., 0],
+        velocity[..., 1],
+        color="#BBBBBB",
+        zorder=1,
+        width=0.003,
+    )
     scale = 0.35 * half
     for vector, color, label in (
         (diag.velocity_direction, BASELINE, "q_1^f = f / |f|"),
@@ -453,15 +575,22 @@ def damping_basis_figure(result: SceneResult, out: Path) -> list[Path]:
         (q[:, 1], GREEN, "q_2^o ∝ q_1^f - p q_1^o"),
     ):
         tip = scale * (basis.T @ vector)
-        ax.annotate("", xy=tip, xytext=(0, 0), zorder=6,
-                    arrowprops=dict(arrowstyle="-|>", color=color, lw=2.2))  # fmt: skip
+        ax.annotate(
+            "",
+            xy=tip,
+            xytext=(0, 0),
+            zorder=6,
+            arrowprops=dict(arrowstyle="-|>", color=color, lw=2.2),
+        )
         ax.plot([], [], color=color, lw=2.2, label=label)
     eigenvalues, vectors = np.linalg.eigh(basis.T @ diag.damping @ basis)
     angle = np.linspace(0, 2 * np.pi, 100)
-    ellipse = (np.stack([np.cos(angle), np.sin(angle)], -1) * (eigenvalues / eigenvalues.max())
-               ) @ vectors.T  # fmt: skip
-    ax.plot(*(0.8 * scale * ellipse).T, color="black", linewidth=0.9,
-            label="D (scaled principal axes)")  # fmt: skip
+    ellipse = (
+        np.stack([np.cos(angle), np.sin(angle)], -1) * (eigenvalues / eigenvalues.max())
+    ) @ vectors.T
+    ax.plot(
+        *(0.8 * scale * ellipse).T, color="black", linewidth=0.9, label="D (scaled principal axes)"
+    )
     ax.plot(0, 0, "ko", markersize=4)
     ax.set_aspect("equal")
     ax.set_xlim(-half, half)
@@ -482,8 +611,11 @@ def damping_basis_figure(result: SceneResult, out: Path) -> list[Path]:
 def scene_figures(result: SceneResult, out: Path) -> list[Path]:
     """All figures of one scene result, in any dimension."""
     kind = result.scene.experiment.kind
-    draw = {"disturbance": disturbance_figure, "noise_sweep": noise_figure,
-            "gain_sweep": gain_figure}[kind]  # fmt: skip
+    draw = {
+        "disturbance": disturbance_figure,
+        "noise_sweep": noise_figure,
+        "gain_sweep": gain_figure,
+    }[kind]
     return [
         *draw(result, out),
         *passivity_figure(result, out),

@@ -121,10 +121,11 @@ def run_sensitivity(
         other = _other_integrator(scene.plant.integrator)
         if other in integrators:
             reading = Reading(
-                _labels(other), f"{other} runs of the sweep", tuple(
-                    check_claims(result, other)
-                ), "same runs"
-            )  # fmt: skip
+                _labels(other),
+                f"{other} runs of the sweep",
+                tuple(check_claims(result, other)),
+                "same runs",
+            )
             choices.append(
                 Choice(
                     INTEGRATION,

@@ -103,8 +103,11 @@ def counts_line(claims: Sequence[Claim]) -> str:
         f"**{counts.holds} hold, {counts.fails} fail, {counts.inconclusive} inconclusive** "
         f"(of {counts.total})"
     )
-    return text + (f"; {depends} depend on a choice of reading (see the sensitivity tables)."
-                   if depends else ".")  # fmt: skip
+    return text + (
+        f"; {depends} depend on a choice of reading (see the sensitivity tables)."
+        if depends
+        else "."
+    )
 
 
 def _section_lines(section: ClaimSection) -> list[str]:

@@ -128,7 +128,9 @@ class Claim(NamedTuple):
         measured: What we measured, in words and numbers.
         verdict: Holds, fails or inconclusive.
         estimate: The deciding quantity (NaN for compound criteria).
-        ci: Its 95 % interval (degenerate for deterministic runs).
+        ci: Its 95 % interval; for a deterministic run the exact value (a degenerate
+            interval) or the range of values the criterion reads (e.g. the distance to
+            the attractor over the end of the run).
         threshold: The threshold it is compared with (NaN if none).
         note: Anything a reader must know (vague wording, artefacts).
         depends_on: Choices under which the verdict changes (filled in from the
