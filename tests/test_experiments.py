@@ -280,3 +280,25 @@ def test_cli_reports_bad_scene_files(tmp_path, capsys):
     path.write_text('name = "x"\n')
     assert main(["run", str(path)]) == 2
     assert "bad.toml" in capsys.readouterr().err
+
+
+def test_a_study_beyond_the_paper_adds_its_own_claims_and_sections(tmp_path):
+    from passive_avoid.experiments.point_mass.report import build_report
+    from passive_avoid.experiments.reporting.report import Section, write_report
+    from passive_avoid.experiments.reporting.verdicts import BEYOND, Claim, ClaimSection, Verdict
+
+    claim = Claim("moving.keeps_distance", "moving obstacle", "this study", "It keeps away.",
+                  "distance above 0", "+0.1 m", Verdict.FAILS)  # fmt: skip
+    study = ClaimSection("moving", "Moving obstacles", BEYOND, (claim,), "A study of ours.")
+    result = run_scene(load_scene("discrete_time_2"))
+    report = build_report([result], command="", seed=0, epochs=1, elapsed=0.0, figures={},
+                          beyond=[study], extra_sections=[Section("Moving runs", ["| t |"])],
+                          reproduction=True)  # fmt: skip
+    text = write_report(report, tmp_path).read_text()
+    paper, _, beyond = text.partition("## Beyond the paper: Moving obstacles")
+    assert "(of 4)" in paper and "It keeps away" not in paper
+    assert "A study of ours." in beyond and "**0 hold, 1 fail, 0 inconclusive** (of 1)" in beyond
+    assert "## Moving runs" in beyond
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    assert summary["claim_sections"]["moving"]["counts"]["fails"] == 1
+    assert summary["claim_sections"]["paper"]["counts"]["fails"] == 2

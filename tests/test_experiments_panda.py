@@ -235,6 +235,21 @@ def test_cli_runs_and_returns_zero(tmp_path, capsys):
     assert "--video: expected a .mp4 path" in capsys.readouterr().err
 
 
+def test_run_of_a_panda_scene_of_ones_own_has_no_paper_claims(tmp_path, capsys):
+    text = _short_scene_file(tmp_path, 2.0).read_text(encoding="utf-8")
+    text = text.replace('name = "panda"', 'name = "my_arm"').replace("trials = 10", "trials = 1")
+    path = tmp_path / "my_arm.toml"
+    path.write_text(text, encoding="utf-8")
+    out = tmp_path / "res"
+    assert main(["run", str(path), "--out", str(out)]) == 0
+    report = (out / "report.md").read_text(encoding="utf-8")
+    assert report.startswith("# passive-avoid: Franka Panda pushed toward a cube\n")
+    assert "## The paper's claims" not in report and "## Sensitivity" not in report
+    assert "## Franka Panda in MuJoCo" in report and "(a scene of your own" in report
+    assert (out / "panda" / "panda_trajectories.svg").is_file()
+    assert "claims" not in capsys.readouterr().out
+
+
 def test_missing_simulator_gives_the_install_command(monkeypatch, capsys):
     monkeypatch.setitem(sys.modules, "mujoco", None)
     assert not panda.simulation_available()

@@ -70,8 +70,8 @@ def _pct(share: float) -> str:
     return f"{100 * share:.0f} %"
 
 
-def _fmt(value: float, ci: Interval, unit: str = "m") -> str:
-    return f"{value:+.3f} {unit} [{ci.low:+.3f}, {ci.high:+.3f}]"
+def _fmt(value: float, ci: Interval, unit: str = "m", digits: int = 3) -> str:
+    return f"{value:+.{digits}f} {unit} [{ci.low:+.{digits}f}, {ci.high:+.{digits}f}]"
 
 
 def _rate(hits: int, n: int) -> str:
@@ -675,7 +675,7 @@ def robot_claims(trials: Mapping[str, ConditionTrials]) -> list[Claim]:
             "obstacle-aware minus velocity-preserving closest distance above 0 (paired "
             "bootstrap CI of the mean over the trials)",
             f"{mm(ours.closest_distance)} vs {mm(base.closest_distance)}{still}; difference "
-            f"{_fmt(1e3 * distance.value, difference_mm, 'mm')} ({n} trials)",
+            f"{_fmt(1e3 * distance.value, difference_mm, 'mm', 1)} ({n} trials)",
             above(distance.ci, 0.0),
             distance.value,
             distance.ci,
@@ -710,7 +710,7 @@ def robot_claims(trials: Mapping[str, ConditionTrials]) -> list[Claim]:
             "obstacle-aware minus velocity-preserving maximum force above 0 (paired "
             "bootstrap CI of the mean over the trials)",
             f"{float(np.mean(ours.max_force)):.2f} vs {float(np.mean(base.max_force)):.2f} "
-            f"N; difference {_fmt(force.value, force.ci, 'N')}",
+            f"N; difference {_fmt(force.value, force.ci, 'N', 2)}",
             above(force.ci, 0.0),
             force.value,
             force.ci,

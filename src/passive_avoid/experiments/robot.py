@@ -261,17 +261,26 @@ def run_robot(
     from .panda.report import markdown_table as panda_table
     from .panda.report import results_record
 
+    from .scenes import PANDA_SCENE
+
     results = run_experiment(seed=seed, out_dir=out / "panda", progress=progress, scene=scene)
     trials = condition_trials(results)
-    claims = robot_claims(trials)
+    # the paper's claims are about its scene (or an edited copy of it), not any Panda scene
+    paper = scene.name == PANDA_SCENE
+    claims = robot_claims(trials) if paper else []
     figures = [Path(p) for p in results.files.values() if Path(p).suffix == ".png"]
-    lines = [
+    intro = (
         "The paper's robot experiment, simulated (see docs/panda.md for how the "
         "simulation differs from the lab). Outputs in `panda/`. Two values are calibrated, "
         "not results: the cube's height (chosen for the undisturbed 167 mm) and the push "
         f"magnitude ({scene.push.magnitude:g} N, chosen for the velocity-preserving "
         "controller's ~2 cm); the sensitivity tables show the claims under other pushes "
-        "and another placement.",
+        "and another placement."
+        if paper
+        else f"{scene.description} Outputs in `panda/`."
+    )
+    lines = [
+        intro,
         "",
         panda_table(results),
         *(f"![{p.stem}](panda/{p.name})" for p in figures),
@@ -280,10 +289,10 @@ def run_robot(
     record: dict[str, Any] = {"panda": results_record(results)}
     choices: list[Choice] = []
     more: list[str] = []
-    if sensitivity != "off":
+    if sensitivity != "off" and paper:
         more, choices, numbers = robot_sensitivity(
             scene, trials, claims, seed, full=sensitivity == "full", progress=progress
         )
         record["panda_sensitivity"] = numbers
-    title = "Franka Panda in MuJoCo (tab:evaluation_on_robot_arm)"
+    title = "Franka Panda in MuJoCo" + (" (tab:evaluation_on_robot_arm)" if paper else "")
     return RobotSection(title, lines, record, claims, choices, more)

@@ -319,6 +319,7 @@ def build_report(
     robot: Any = None,
     robot_scene: Any = None,
     beyond: Sequence[ClaimSection] = (),
+    extra_sections: Sequence[Section] = (),
     reproduction: bool = False,
 ) -> Report:
     """Assemble the report of a ``reproduce`` or ``run`` command.
@@ -332,7 +333,9 @@ def build_report(
         sensitivity_size: The re-runs' sizes, in words.
         robot: A :class:`~passive_avoid.experiments.robot.RobotSection` (or ``None``).
         robot_scene: Its scene (or ``None``).
-        beyond: Claim sections of studies beyond the paper (counted on their own).
+        beyond: Claim sections of studies beyond the paper (each counted on its own,
+            never mixed into the paper's claims or their sensitivity labels).
+        extra_sections: Those studies' own sections (tables, figures), after the scenes'.
         reproduction: The run is ``reproduce`` (titled a reproduction if every scene is
             an unchanged built-in one).
     """
@@ -393,6 +396,7 @@ def build_report(
         record.update(robot.record)
         report_sections = [*parts, Section(robot.title, robot.lines)]
         sensitivity_text += robot.sensitivity
+    report_sections = [*report_sections, *extra_sections]
     parameters = [parameters_section(r.scene) for r in results]
     if robot_scene is not None and not isinstance(robot_scene, str):
         parameters.append(parameters_section(robot_scene))

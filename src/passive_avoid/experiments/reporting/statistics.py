@@ -144,7 +144,9 @@ def wilson_interval(successes: int, trials: int, confidence: float = 0.95) -> In
     denominator = 1.0 + z * z / trials
     center = (p + z * z / (2 * trials)) / denominator
     half = z * np.sqrt(p * (1 - p) / trials + z * z / (4 * trials * trials)) / denominator
-    return Interval(float(max(0.0, center - half)), float(min(1.0, center + half)))
+    low = 0.0 if successes == 0 else max(0.0, center - half)  # exact ends, no rounding
+    high = 1.0 if successes == trials else min(1.0, center + half)
+    return Interval(float(low), float(high))
 
 
 class SampleSummary(NamedTuple):
