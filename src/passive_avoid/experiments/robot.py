@@ -260,7 +260,6 @@ def run_robot(
     from .panda.experiment import run_experiment
     from .panda.report import markdown_table as panda_table
     from .panda.report import results_record
-
     from .scenes import PANDA_SCENE
 
     results = run_experiment(seed=seed, out_dir=out / "panda", progress=progress, scene=scene)

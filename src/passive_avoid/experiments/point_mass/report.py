@@ -366,7 +366,7 @@ def build_report(
             else f"sensitivity re-runs: {sensitivity} ({sensitivity_size})"
         )
     lines += sources
-    applies = any(has_claims(r.scene.name) for r in results) or robot is not None
+    applies = any(has_claims(r.scene.name) for r in results) or bool(robot and robot.claims)
     sections = []
     if claims or applies:
         intro = CLAIMS_INTRO
