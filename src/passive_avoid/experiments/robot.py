@@ -6,7 +6,7 @@ the paper does not fix and that decide verdicts: the **push magnitude** (the pap
 none; the scene's 32 N was set once from the baseline's outcome) and the **cube
 placement** (under the path, where the arm passes over it, or beside it, where the
 prototype had put it). Quick sensitivity re-runs are shorter than the main trials: they
-keep the pushed conditions (and the undisturbed one for the placement) and stop at
+keep the pushed conditions only and stop at
 :data:`QUICK_DURATION` s, after every closest approach, force peak and contact (at 16 N,
 32 N, 96 N and beside the path the metrics equal those of the full 6 s trials; see
 docs/results.md).
@@ -28,7 +28,7 @@ from .reporting.verdicts import Claim
 Progress = Callable[[str], None]
 
 #: Push magnitudes [N] of the sensitivity table (the scene's own is added), quick / full.
-QUICK_MAGNITUDES = (16.0, 24.0, 48.0, 96.0)
+QUICK_MAGNITUDES = (16.0, 24.0, 96.0)
 FULL_MAGNITUDES = (16.0, 20.0, 24.0, 28.0, 40.0, 48.0, 64.0, 80.0, 96.0)
 #: Length of the trials of a quick sensitivity table [s] (the scene's trial count: with
 #: fewer than 9 trials, zero collisions cannot firmly mean "not numerous").
@@ -178,7 +178,7 @@ def robot_sensitivity(
     if progress is not None:
         progress(f"sensitivity: cube beside the path ({size})")
     center = [float(v) for v in BESIDE]
-    beside = run({"obstacles[0].center": center}, pushed_only=False)
+    beside = run({"obstacles[0].center": center}, pushed_only=not full)
     beside_claims = robot_claims(beside)
     choices = [
         Choice(
@@ -209,8 +209,9 @@ def robot_sensitivity(
     lines = [
         "### Robot arm: push magnitude and cube placement",
         "",
-        f"Mean ± std over the trials (sensitivity rows: {size} per condition; the push rows "
-        "run the pushed conditions only; the main rows: the section's trials).",
+        f"Mean ± std over the trials (sensitivity rows: {size} per condition"
+        + ("" if full else ", the pushed conditions only")
+        + "; the main rows: the section's trials).",
         "",
         *_numbers_table("push [N]", push_rows),
         "",

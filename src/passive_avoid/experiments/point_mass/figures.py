@@ -388,7 +388,7 @@ def gain_figure(result: SceneResult, out: Path) -> list[Path]:
         ax.set_title(
             f"{scene.title}{projection}\n{integrator} position update, dt = {scene.plant.dt:g} s"
         )
-        ax.legend(fontsize=6.5, loc="best")
+        ax.legend(fontsize=6.5, loc="upper left")
         err.set_xlabel("step")
         err.set_ylabel("velocity error |xdot - f(x)| [m/s]")
         err.set_ylim(1e-17, 1e12)
