@@ -120,16 +120,24 @@ def _section_lines(section: ClaimSection) -> list[str]:
     lines += [*claim_table(section.claims), "", counts_line(section.claims), ""]
     fails = [c for c in section.claims if c.verdict is Verdict.FAILS]
     open_ = [c for c in section.claims if c.verdict is Verdict.INCONCLUSIVE]
+    shaky = [c for c in section.claims if c.verdict is Verdict.HOLDS and c.depends_on]
     where = "the paper" if section.origin == PAPER else "these claims"
     lines += [f"### Where {where} does not hold", ""]
-    lines += [f"- **{c.experiment}**: “{c.quote}” We measure {c.measured}." for c in fails] or [
-        "- Every claim that was decided holds."
+    lines += [_bullet(c) for c in fails] or ["- Every claim that was decided holds."]
+    lines += ["", "### Holds only under some readings", ""]
+    lines += [_bullet(c) + f" It fails under: {'; '.join(c.depends_on)}." for c in shaky] or [
+        "- No claim that holds fails under another reading."
     ]
     lines += ["", "### Not decided by this run", ""]
-    lines += [f"- **{c.experiment}**: “{c.quote}” We measure {c.measured}." for c in open_] or [
+    lines += [_bullet(c) for c in open_] or [
         "- Every claim is decided (holds or fails) at this size of the run."
     ]
     return [*lines, ""]
+
+
+def _bullet(c: Claim) -> str:
+    source = "" if c.source.startswith("paper") else f" ({c.source})"
+    return f"- **{c.experiment}**{source}: “{c.quote}” We measure {c.measured}."
 
 
 def render(report: Report) -> str:
