@@ -11,10 +11,12 @@ from pathlib import Path
 import numpy as np
 
 from ... import __version__
-from ..claims import Claim, check_claims
+from ..claims import check_claims
 from ..point_mass.runner import LevelSummary, SceneResult
-from ..reporting.report import table_row
+from ..reporting.runs import RunTable
 from ..reporting.statistics import summarize
+from ..reporting.tables import table_row
+from ..reporting.verdicts import Claim, count_verdicts
 from .controllers import CONTROLLERS, LABELS
 from .point_mass import SceneRuns
 
@@ -39,9 +41,19 @@ def _level_summaries(runs: SceneRuns, as_ours: str) -> list[LevelSummary]:
 
 
 def claims_under(runs: SceneRuns, scene, as_ours: str) -> list[Claim]:
-    """The paper's claims of a noise scene with ``as_ours`` in the role of its controller."""
-    result = SceneResult(scene, None, _level_summaries(runs, as_ours), [], {}, runs.epochs,
-                         runs.seed, 0.0)  # fmt: skip
+    """The paper's claims of a noise scene with ``as_ours`` in the role of its controller
+    (and the velocity-preserving controller in the baseline's): the claim checks of
+    ``passive-avoid reproduce`` on these runs (same seeds, same noise)."""
+    names = {"velocity_preserving": "baseline", as_ours: "obstacle_aware"}
+    columns: dict[str, list] = {k: [] for k in ("controller", "level", "epoch", "min_distance",
+                                                "collided", "max_force")}  # fmt: skip
+    for name, role in names.items():
+        per_run = runs.runs[name]
+        columns["controller"] += [role] * len(per_run["level"])
+        for key in ("level", "epoch", "min_distance", "collided", "max_force"):
+            columns[key] += list(per_run[key])
+    result = SceneResult(scene, RunTable(columns), _level_summaries(runs, as_ours), [], {},
+                         runs.epochs, runs.seed, 0.0)  # fmt: skip
     return check_claims(result)
 
 
@@ -175,14 +187,16 @@ def write_report(scenes, scene_objects, panda_rows, out: Path, *, command: str, 
             "The checks of `passive-avoid reproduce`, with the named controller in the role "
             "of the obstacle-aware controller (same seeds, same noise).",
             "",
-            "| claim | formula | measured | holds |",
+            "| claim | formula | measured | verdict |",
             "|---|---|---|---|",
         ]
         for name, claim in claim_rows:
-            mark = {True: "yes", False: "**no**", None: "n/a"}[claim.holds]
             note = f" ({claim.note})" if claim.note else ""
-            lines.append(table_row([f"{claim.experiment}: {claim.paper}", LABELS[name],
-                                    claim.measured + note, mark]))  # fmt: skip
+            lines.append(table_row([f"{claim.experiment}: {claim.quote}", LABELS[name],
+                                    claim.measured + note, claim.verdict]))  # fmt: skip
+        for name in ("obstacle_aware", "authors"):
+            counts = count_verdicts(c for n, c in claim_rows if n == name)
+            lines.append(f"\n{LABELS[name]}: {counts}.")
         lines.append("")
     if panda_rows:
         lines += ["## panda push", "", *panda_table(panda_rows), ""]
@@ -198,7 +212,7 @@ def write_report(scenes, scene_objects, panda_rows, out: Path, *, command: str, 
         "elapsed": elapsed,
         "scenes": {s.scene: [r._asdict() for r in s.rows] for s in scenes},
         "elapsed_by_controller": {s.scene: s.elapsed for s in scenes},
-        "claims": [{"controller": n, **c._asdict()} for n, c in claim_rows],
+        "claims": [{"controller": n, **c.record()} for n, c in claim_rows],
         "panda": [r._asdict() for r in panda_rows],
     }
     (out / "summary.json").write_text(json.dumps(summary, indent=2, default=float) + "\n",
