@@ -291,8 +291,12 @@ def test_whole_arm_experiment_keeps_the_elbow_farther_from_the_pole(tmp_path):
     assert "105 ± 21" not in table and "95 % CI" in table
     for kind in ("geom_distance", "closest_approach", "rerun"):
         assert results.files[kind].stat().st_size > 0
-    claims = whole_arm_claims(results)
-    assert [c.holds for c in claims][:1] == [True]
+    claims = {c.key: c for c in whole_arm_claims(results)}
+    assert str(claims["whole_arm.no_contacts"].verdict) == "holds"
+    # one trial per condition: degenerate CIs, apart by > 15 mm
+    assert str(claims["whole_arm.larger_distance"].verdict) == "holds"
+    # 2.6 s trials never reach the attractor: no verdict on the time to reach
+    assert str(claims["whole_arm.time_to_reach"].verdict) == "inconclusive"
 
 
 def test_the_recording_reads_back_through_rerun(tmp_path):

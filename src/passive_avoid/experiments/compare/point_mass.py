@@ -146,6 +146,7 @@ def run_scene(scene, epochs: int, seed: int, names=CONTROLLERS, progress=None) -
         min_distance = run.distance.min(axis=0)
         per_run = {
             "level": level_of_run,
+            "epoch": np.arange(level_of_run.size) % runs_per_level,
             "min_distance": min_distance,
             "collided": min_distance < 0,
             "max_force": run.force_norm.max(axis=0),

@@ -3,11 +3,14 @@ figures (beyond the paper; see ``docs/panda.md``, "Whole-arm avoidance").
 
 * :func:`whole_arm_claims`: the goals set for the whole-arm controller, checked against
   the trials (contacts, closest distance of any geom with 95 % CIs, time to reach);
-* :func:`plot_geom_distance`: the closest distance of any robot geom over time, per
-  condition (first trial full, mean dashed, +- one std band);
-* :func:`plot_closest_approach`: the arm at its closest approach to the obstacles in the
-  first trial of each pushed condition, its spheres coloured by ``w`` (top and side views;
-  orthographic projections of spheres are circles of their radius).
+* :func:`plot_geom_distance` (``panda_geom_distance.png`` / ``.svg``): the closest
+  distance of any robot geom over time, per condition (first trial full, mean dashed,
+  +- one std band);
+* :func:`plot_closest_approach` (``panda_closest_approach.png`` / ``.svg``): the arm at its
+  closest approach to the obstacles in the first trial of each pushed condition, its
+  spheres coloured by ``w`` (top and side views; orthographic projections of spheres are
+  circles of their radius);
+* :func:`run_whole_arm`: the experiment inside ``passive-avoid reproduce``.
 """
 
 from __future__ import annotations
@@ -17,8 +20,9 @@ from pathlib import Path
 import numpy as np
 
 from ...robots.panda.arm import PandaArm
-from ..claims import Claim
-from ..reporting.plotting import DARK, REDDISH_PURPLE, pyplot
+from ..reporting.plotting import DARK, REDDISH_PURPLE, pyplot, save_figure
+from ..reporting.statistics import Interval, wilson_interval
+from ..reporting.verdicts import Claim, Verdict, above, within
 from .figures import _color, _label
 from .results import PandaResults
 from .trial import build_model, make_controller
@@ -44,38 +48,94 @@ def whole_arm_claims(results: PandaResults) -> list[Claim]:
     by_name = {s.condition: s for s in results.summaries}
     ours, tcp, base = by_name[WHOLE_ARM], by_name[TCP_ONLY], by_name[BASELINE]
     still, still_ours = by_name["undisturbed"], by_name["undisturbed-whole-arm"]
+    experiment, source = "whole arm", "goal of the whole-arm controller (docs/panda.md)"
+    others_high = max(tcp.closest_distance_ci_high, base.closest_distance_ci_high)
+    others_low = max(tcp.closest_distance_ci_low, base.closest_distance_ci_low)
+    margin = Interval(ours.closest_distance_ci_low - others_high,
+                      ours.closest_distance_ci_high - others_low)  # fmt: skip
     ratio = still_ours.time_to_reach_mean / still.time_to_reach_mean
-    experiment = "whole arm"
+    contacts = wilson_interval(ours.collisions, ours.trials)
     return [
         Claim(
+            "whole_arm.no_contacts",
             experiment,
+            source,
             "Pushed toward the pole, the whole-arm controller never touches an obstacle.",
-            f"contacts: {ours.collisions}/{ours.trials} whole-arm, {tcp.collisions}/"
+            "no robot-obstacle contact in any trial (0/N)",
+            f"contacts: {ours.collisions}/{ours.trials} whole-arm (Wilson 95 % "
+            f"{100 * contacts.low:.0f}-{100 * contacts.high:.0f} %), {tcp.collisions}/"
             f"{tcp.trials} TCP-only obstacle-aware, {base.collisions}/{base.trials} "
             "velocity-preserving",
-            ours.collisions == 0,
+            Verdict.HOLDS if ours.collisions == 0 else Verdict.FAILS,
+            float(ours.collisions),
+            Interval(float(ours.collisions), float(ours.collisions)),
+            0.0,
         ),
         Claim(
+            "whole_arm.larger_distance",
             experiment,
-            "Its closest distance of any geom is larger than that of the TCP-only "
-            "obstacle-aware and the velocity-preserving controllers (95 % CIs apart).",
+            source,
+            "Its closest distance of any geom to the pole is larger than that of the "
+            "TCP-only obstacle-aware and the velocity-preserving controllers.",
+            "the 95 % CIs of the mean closest distance are apart: the whole-arm one above "
+            "both others (holds), or below one of them (fails)",
             f"whole-arm {_mm(ours)}; TCP-only {_mm(tcp)}; velocity-preserving {_mm(base)}",
-            ours.closest_distance_ci_low
-            > max(tcp.closest_distance_ci_high, base.closest_distance_ci_high),
+            above(margin, 0.0),
+            ours.closest_distance_mean
+            - max(tcp.closest_distance_mean, base.closest_distance_mean),
+            margin,
+            0.0,
         ),
         Claim(
+            "whole_arm.time_to_reach",
             experiment,
+            source,
             "Undisturbed, it reaches the attractor within 10 % of the TCP-only time.",
+            "mean time to reach, undisturbed whole-arm / undisturbed TCP-only, in [0.9, 1.1]",
             f"{still_ours.time_to_reach_mean:.2f} s vs {still.time_to_reach_mean:.2f} s "
             f"({100 * (ratio - 1):+.1f} %); undisturbed closest distance "
             f"{1e3 * still_ours.closest_distance_mean:.0f} vs "
             f"{1e3 * still.closest_distance_mean:.0f} mm (the posture's share)",
-            bool(abs(ratio - 1) <= 0.10),
+            within(ratio, 0.9, 1.1),
+            ratio,
+            Interval(ratio, ratio),
+            1.1,
         ),
     ]
 
 
-def plot_geom_distance(results: PandaResults, path: Path) -> Path:
+def run_whole_arm(scene, out: Path, seed: int, progress=None):
+    """The whole-arm experiment inside ``passive-avoid reproduce``: its trials into
+    ``out/<scene name>/``, its claims (a section beyond the paper), its report section and
+    its part of ``summary.json``."""
+    from ..reporting.report import Section
+    from ..reporting.verdicts import BEYOND, ClaimSection
+    from .experiment import run_experiment
+    from .report import markdown_table, results_record
+
+    folder = scene.name
+    results = run_experiment(seed=seed, out_dir=out / folder, progress=progress, scene=scene)
+    figures = [Path(p) for p in results.files.values() if Path(p).suffix == ".png"]
+    lines = [
+        f"{scene.description} Outputs in `{folder}/`; the design, the passivity argument and "
+        'the reading of this table are in docs/panda.md ("Whole-arm avoidance").',
+        "",
+        markdown_table(results),
+        *(f"![{p.stem}]({folder}/{p.name})" for p in figures),
+        "",
+    ]
+    claims = ClaimSection(
+        "whole_arm",
+        "whole-arm avoidance on the Panda",
+        BEYOND,
+        tuple(whole_arm_claims(results)),
+        "The goals set for the whole-arm controller (not claims of the paper).",
+    )
+    section = Section("Franka Panda in MuJoCo: a link at risk (beyond the paper)", lines)
+    return claims, section, {folder: results_record(results)}
+
+
+def plot_geom_distance(results: PandaResults, out: Path) -> list[Path]:
     """Closest distance of any moving robot geom to the measured obstacles over time."""
     plt = pyplot()
     scene = results.scene
@@ -103,10 +163,7 @@ def plot_geom_distance(results: PandaResults, path: Path) -> Path:
         fontsize=9,
     )
     fig.tight_layout()
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, bbox_inches="tight")
-    plt.close(fig)
-    return path
+    return save_figure(fig, out, "panda_geom_distance")
 
 
 def _obstacle_outline(ax, obstacle, axes: tuple[int, int]) -> None:
@@ -128,7 +185,7 @@ def _obstacle_outline(ax, obstacle, axes: tuple[int, int]) -> None:
                                2 * half[j], color=DARK, alpha=0.6, zorder=1))  # fmt: skip
 
 
-def plot_closest_approach(results: PandaResults, path: Path) -> Path:
+def plot_closest_approach(results: PandaResults, out: Path) -> list[Path]:
     """The arm at its closest approach in the first trial of each pushed condition, spheres
     coloured by ``w`` (computed from the configuration: ``w`` does not depend on the
     velocity)."""
@@ -178,7 +235,4 @@ def plot_closest_approach(results: PandaResults, path: Path) -> Path:
     fig.colorbar(collection, cax=bar, label="w of the body spheres (eq:weight_function)")
     fig.suptitle("The arm at its closest approach (first trial; top: top view, bottom: side view)",
                  fontsize=9)  # fmt: skip
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, bbox_inches="tight")
-    plt.close(fig)
-    return path
+    return save_figure(fig, out, "panda_closest_approach")
