@@ -135,7 +135,11 @@ def test_the_panda_scene_uses_the_same_reader():
         "obstacle-aware",
         "velocity-preserving",
         "undisturbed",
+        "whole-arm",
     ]
+    assert [c.whole_arm for c in scene.conditions] == [False, False, False, True]
+    body = scene.body_obstacles()[0]  # the body spheres' view of the cube
+    assert body.margin == scene.whole_arm.margin == 0.03 and body.distance_scaling == 0.05
     cube = scene.build_obstacles()[0]
     assert cube.margin == 0.12 and cube.distance_scaling == 0.1
     assert scene.build_obstacles(without_margin=True)[0].margin == 0.0

@@ -48,7 +48,7 @@ def whole_arm_claims(results: PandaResults) -> list[Claim]:
     by_name = {s.condition: s for s in results.summaries}
     ours, tcp, base = by_name[WHOLE_ARM], by_name[TCP_ONLY], by_name[BASELINE]
     still, still_ours = by_name["undisturbed"], by_name["undisturbed-whole-arm"]
-    experiment, source = "whole arm", "goal of the whole-arm controller (docs/panda.md)"
+    experiment, source = "whole arm", "whole-arm goal, docs/panda.md"
     others_high = max(tcp.closest_distance_ci_high, base.closest_distance_ci_high)
     others_low = max(tcp.closest_distance_ci_low, base.closest_distance_ci_low)
     margin = Interval(ours.closest_distance_ci_low - others_high,
