@@ -241,6 +241,11 @@ def _panda(args: argparse.Namespace) -> int:
     if args.scene is not None and args.experiment is not None:
         raise InvalidParameterError("--scene: give either --scene or --experiment, not both")
     scene = load_scene(PANDA_EXPERIMENTS[experiment] if args.scene is None else args.scene)
+    if args.out is None:
+        from .reporting.outputs import check_output_dir
+
+        folder = "panda" if args.scene is not None else PANDA_EXPERIMENTS[experiment]
+        args.out = check_output_dir(Path("results") / folder)
     if not isinstance(scene, PandaScene):
         raise InvalidParameterError(
             f"--scene: {args.scene} is not a Panda scene ([experiment] kind = 'panda')"
@@ -452,8 +457,8 @@ def build_parser() -> argparse.ArgumentParser:
         help="seed of the per-trial randomisation (default: the scene file's, 0)",
     )  # fmt: skip
     panda.add_argument(
-        "--out", type=Path, default=Path("results/panda"), metavar="DIR",
-        help="output folder (default: results/panda)",
+        "--out", type=Path, default=None, metavar="DIR",
+        help="output folder (default: results/panda, results/panda_whole_arm for whole-arm)",
     )  # fmt: skip
     panda.add_argument(
         "--video", type=Path, default=None, metavar="PATH.mp4",
@@ -535,7 +540,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
-        if hasattr(args, "out"):
+        if getattr(args, "out", None) is not None:
             from .reporting.outputs import check_output_dir
 
             args.out = check_output_dir(args.out)
