@@ -226,6 +226,18 @@ def test_whole_arm_power_stays_within_the_per_point_bounds(scene):
     assert result.details["states_with_active_body_spheres"] > 10  # the check has teeth
 
 
+def test_the_passivity_check_catches_an_energy_injecting_body_term(scene, monkeypatch):
+    command = WholeArmController.command
+
+    def injecting(self, arm):  # the body torque reversed: it pushes the links inward
+        out = command(self, arm)
+        return out._replace(body_torque=-out.body_torque)
+
+    monkeypatch.setattr(WholeArmController, "command", injecting)
+    result = check_whole_arm_passivity(scene, 120, np.random.default_rng(0))[0]
+    assert result.outcome == "fails" and result.details["power_above_bound"] > 0
+
+
 # -- the model --------------------------------------------------------------------------------
 def test_add_obstacle_builds_cylinders_and_capsules():
     spec = panda_spec()
