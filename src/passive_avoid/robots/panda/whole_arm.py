@@ -199,12 +199,18 @@ class WholeArmController:
         self.spheres = link_spheres() if spheres is None else spheres
         if not isinstance(self.spheres, LinkSpheres) or len(self.spheres) == 0:
             raise InvalidParameterError("spheres: expected a non-empty LinkSpheres")
-        self.damped_least_squares = as_scalar(
+        self._damped_least_squares = as_scalar(
             damped_least_squares, "damped_least_squares", positive=True
         )
+        self._regulariser = self._damped_least_squares**2 * np.eye(3)
         self.average_links = as_flag(average_links, "average_links")
         self.tail_effect = as_flag(tail_effect, "tail_effect")
         self._model_kinematics: tuple[Any, _Kinematics, LinkSpheres] | None = None
+
+    @property
+    def damped_least_squares(self) -> float:
+        """``lambda`` of ``qdot_d`` [m] (read-only: build a new controller to change it)."""
+        return self._damped_least_squares
 
     # -- model set-up (once per MuJoCo model) ---------------------------------------------
     def _kinematics(self, arm: PandaArm) -> tuple[_Kinematics, LinkSpheres]:
@@ -275,8 +281,7 @@ class WholeArmController:
         """``qdot_d = J^T (J J^T + lambda^2 I)^{-1} f`` [rad/s] (7,) for the TCP's
         translational Jacobian ``J`` (3, 7) and desired velocity ``f`` [m/s] (damped least
         squares: ``|qdot_d| <= |f| / (2 lambda)``)."""
-        gram = jacobian @ jacobian.T + self.damped_least_squares**2 * np.eye(3)
-        return jacobian.T @ _solve_spd3(gram, f)
+        return jacobian.T @ _solve_spd3(jacobian @ jacobian.T + self._regulariser, f)
 
     def command(self, arm: PandaArm) -> WholeArmCommand:
         """The torque law at the arm's current state (call after ``arm.forward()``)."""
@@ -285,8 +290,7 @@ class WholeArmController:
         qdot_d = self.nominal_joint_velocity(tcp.jacobian[:3], tcp.desired_velocity)
         data = arm.data
         s = len(spheres)
-        out = [np.empty((s, 3)) for _ in range(6)]
-        position, velocity, nominal, f, force, scalars = out
+        position, velocity, nominal, f, force, scalars = np.empty((6, s, 3))
         jacobian = np.empty((s, 3, 7))
         body_torque = np.empty(7)
         obstacles = self._controller.obstacles
