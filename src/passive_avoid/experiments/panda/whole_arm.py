@@ -27,6 +27,20 @@ from .figures import _color, _label
 from .results import PandaResults
 from .trial import build_model, make_controller
 
+#: Legend labels of the whole-arm figures (the TCP-only controller named as such).
+LABELS = {
+    "whole-arm": "whole-arm obstacle-aware, pushed",
+    "obstacle-aware": "obstacle-aware, TCP only, pushed",
+    "velocity-preserving": "velocity-preserving (baseline), pushed",
+    "undisturbed": "undisturbed (TCP only)",
+    "undisturbed-whole-arm": "undisturbed (whole-arm)",
+}
+
+
+def _whole_arm_label(condition: str) -> str:
+    return LABELS.get(condition, _label(condition))
+
+
 #: The conditions compared: whole-arm against the TCP-only controller and the baseline.
 WHOLE_ARM = "whole-arm"
 TCP_ONLY = "obstacle-aware"
@@ -148,22 +162,31 @@ def plot_geom_distance(results: PandaResults, out: Path) -> list[Path]:
         time = trials[0].log.time
         distance = 1000.0 * np.stack([t.log.geom_distance for t in trials])
         color = _color(name)
-        ax.plot(time, distance[0], color=color, linewidth=1.4, label=_label(name))
+        ax.plot(time, distance[0], color=color, linewidth=1.4, label=_whole_arm_label(name))
         mean, std = distance.mean(axis=0), distance.std(axis=0)
         ax.plot(time, mean, color=color, linewidth=1.0, linestyle="--")
         ax.fill_between(time, mean - std, mean + std, color=color, alpha=0.2, linewidth=0)
     ax.axhline(0.0, color="black", linewidth=0.8)
     ax.set_ylim(bottom=-5.0)
     ax.set_xlabel("time [s]")
-    ax.set_ylabel("closest distance of any robot geom [mm]")
+    ax.set_ylabel("closest distance of any robot geom [mm]\n(measured up to 250 mm)")
     ax.legend(fontsize=7.5, loc="upper right", frameon=True, framealpha=0.9, edgecolor="none")
     fig.suptitle(
-        f"Closest distance of the arm to the pole ({results.summaries[0].trials} trials per "
+        f"Closest distance of the arm to the {_measured(scene)} ({results.summaries[0].trials} "
+        "trials per "
         "condition; full: first trial, dashed: mean, band: ± 1 std)",
         fontsize=9,
     )
     fig.tight_layout()
     return save_figure(fig, out, "panda_geom_distance")
+
+
+def _measured(scene) -> str:
+    """What the closest distance is measured to, in words."""
+    indices = scene.metrics.obstacles or range(len(scene.obstacles))
+    kinds = [scene.obstacles[i].data.get("type", "obstacle") for i in indices]
+    names = {"cylinder": "pole", "cuboid": "cube"}
+    return " and ".join(names.get(k, k) for k in kinds)
 
 
 def _obstacle_outline(ax, obstacle, axes: tuple[int, int]) -> None:
@@ -227,7 +250,7 @@ def plot_closest_approach(results: PandaResults, out: Path) -> list[Path]:
             ax.set_ylabel("yz"[j - 1] + " [m]")
             if row == 0:
                 ax.set_title(
-                    f"{_label(name)}\nt = {trial.log.time[k]:.2f} s, closest "
+                    f"{_whole_arm_label(name)}\nt = {trial.log.time[k]:.2f} s, closest "
                     f"{1e3 * trial.log.geom_distance[k]:.0f} mm", fontsize=8, color=_color(name)
                 )  # fmt: skip
     fig.subplots_adjust(wspace=0.45, hspace=0.3, right=0.86)
