@@ -158,7 +158,9 @@ class WholeArmController:
             :class:`~passive_avoid.control.ObstacleAwareController` on the obstacles as
             the body sees them (its own margin and ``R0``), with its own gains and
             ``Gamma_crit``; only its obstacle part ``w D_o`` is used. Its obstacle set must
-            have a compiled form (no point clouds).
+            have a compiled form (no point clouds). It is read live at every call: obstacles
+            that move must be updated in this set too (``set_poses``,
+            ``update_from_mujoco``), not only in the TCP law's.
         spheres: The sphere model (default: the shipped Panda model, :func:`link_spheres`).
             Spheres of bodies that no arm joint moves (the base) are dropped.
         damped_least_squares: ``lambda`` of ``qdot_d`` [m] (> 0).
