@@ -156,6 +156,15 @@ PA_INLINE pa_damping pa_damping_coefficients(const double *gamma, const double *
     return r;
 }
 
+/* Scale out (N), of squared norm norm2, down to the norm cap (the force cap of paper
+ * sec. IV; cap = inf: none). */
+PA_INLINE void pa_cap_norm(double *out, double norm2, double cap, int64_t n) {
+    if (norm2 > cap * cap) {
+        double scale = cap / sqrt(norm2);
+        for (int64_t i = 0; i < n; i++) out[i] *= scale;
+    }
+}
+
 /* Control force D (f - xdot) at one state (eq:control_command, without the gravity
  * term), norm-capped at params[MAX_FORCE] (paper sec. IV), written into out. */
 PA_INLINE void pa_damping_force(const double *gamma, const double *normal, int64_t k,
@@ -182,11 +191,7 @@ PA_INLINE void pa_damping_force(const double *gamma, const double *normal, int64
         out[i] = value;
         norm2 += value * value;
     }
-    double cap = params[PA_MAX_FORCE];
-    if (norm2 > cap * cap) {
-        double scale = cap / sqrt(norm2);
-        for (int64_t i = 0; i < n; i++) out[i] *= scale;
-    }
+    pa_cap_norm(out, norm2, params[PA_MAX_FORCE], n);
 }
 
 /* The obstacle part of eq:damping_summation at one state, w D_o (f - xdot), norm-capped at
@@ -223,11 +228,7 @@ PA_INLINE double pa_obstacle_damping_force(const double *gamma, const double *no
         out[i] = value;
         norm2 += value * value;
     }
-    double cap = params[PA_MAX_FORCE];
-    if (norm2 > cap * cap) {
-        double scale = cap / sqrt(norm2);
-        for (int64_t i = 0; i < n; i++) out[i] *= scale;
-    }
+    pa_cap_norm(out, norm2, params[PA_MAX_FORCE], n);
     return r.w;
 }
 

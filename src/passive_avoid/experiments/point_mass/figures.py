@@ -109,28 +109,18 @@ def draw_obstacles(ax, obstacles: ObstacleSet, extent, plane: tuple[int, int] = 
     projection of an N-D scene)."""
     for obstacle in obstacles:
         X, Y, distance = _silhouette(obstacle, plane, extent)
-        if not np.any(distance < 0):
-            continue
-        ax.contourf(
-            X,
-            Y,
-            distance,
-            levels=[-np.inf, -max(obstacle.margin, 0.0)],
-            colors=[OBSTACLE],
-            alpha=0.85,
-            zorder=2,
-        )
-        if obstacle.margin > 0:
-            ax.contour(
-                X,
-                Y,
-                distance,
-                levels=[0.0],
-                colors=[OBSTACLE],
-                linestyles="--",
-                linewidths=0.8,
-                zorder=2,
-            )
+        if np.any(distance < 0):
+            _draw_obstacle(ax, X, Y, distance, obstacle.margin)
+
+
+def _draw_obstacle(ax, X, Y, distance, margin: float) -> None:
+    """One obstacle from its signed distance on a grid: the core (distance below
+    ``-margin``) filled dark, the margin-inflated boundary (distance 0) dashed."""
+    ax.contourf(X, Y, distance, levels=[-np.inf, -max(margin, 0.0)], colors=[OBSTACLE],
+                alpha=0.85, zorder=2)  # fmt: skip
+    if margin > 0:
+        ax.contour(X, Y, distance, levels=[0.0], colors=[OBSTACLE], linestyles="--",
+                   linewidths=0.8, zorder=2)  # fmt: skip
 
 
 def draw_field(ax, field, extent, obstacles: ObstacleSet | None) -> None:
@@ -538,26 +528,7 @@ def damping_basis_figure(result: SceneResult, out: Path) -> list[Path]:
     fig, ax = plt.subplots(figsize=(6.0, 4.8))
     distance = state.obstacles.distance(points)
     for k, obstacle in enumerate(state.obstacles):
-        ax.contourf(
-            a,
-            b,
-            distance[..., k],
-            levels=[-np.inf, -max(obstacle.margin, 0.0)],
-            colors=[OBSTACLE],
-            alpha=0.85,
-            zorder=2,
-        )
-        if obstacle.margin > 0:
-            ax.contour(
-                a,
-                b,
-                distance[..., k],
-                levels=[0.0],
-                colors=[OBSTACLE],
-                linestyles="--",
-                linewidths=0.8,
-                zorder=2,
-            )
+        _draw_obstacle(ax, a, b, distance[..., k], obstacle.margin)
     velocity = state.field(points[::8, ::8]) @ basis
     ax.quiver(
         a[::8, ::8],
