@@ -1,6 +1,8 @@
-"""Analysis: energy and passivity, discrete-time bound, collision bound (paper sec. III-V)."""
+"""Analysis: energy and passivity, discrete-time bound, collision bound (paper sec. III-V),
+and the bound of the desired velocity around moving obstacles."""
 
 from .collision import collision_free_impact_speed, stopping_distance
+from .desired_velocity import desired_speed_bound
 from .discrete import (
     DiscreteStability,
     RecommendedGains,
@@ -25,6 +27,7 @@ __all__ = [
     "RecommendedGains",
     "check_discrete_stability",
     "collision_free_impact_speed",
+    "desired_speed_bound",
     "discrete_stability",
     "discrete_stability_bound",
     "energy_rate",

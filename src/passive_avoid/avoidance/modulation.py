@@ -34,7 +34,9 @@ class ModulationAvoider(ValidationPolicy, VelocityField):
     * **inside**: for ``Gamma <= 1`` the surface limit ``lambda_r = 0, lambda_e = 2`` is
       used, so the output never points into an obstacle and is never NaN.
 
-    The output is continuous and bounded, ``|f| <= 2 |f_b| / min(r . n)``.
+    The output is continuous and bounded, ``|f| <= 2 |f_b| / min(r . n)`` around static
+    obstacles and ``|f| <= 2 (|f_b| + V) / min(r . n) + V`` around obstacles moving at up to
+    ``V`` (:func:`passive_avoid.analysis.desired_speed_bound`).
 
     Args:
         base: Base velocity ``f_b`` (a :class:`VelocityField` or any callable

@@ -1,6 +1,7 @@
 """Command-line interface: ``passive-avoid <command>``.
 
-* ``reproduce``: every built-in experiment of the paper, report + figures + data;
+* ``reproduce``: every built-in experiment of the paper, report + figures + data, and the
+  studies beyond the paper (moving obstacles), each in its own section;
 * ``run SCENE``: one scene file (point-mass or Panda), same outputs;
 * ``panda``: the paper's Franka Panda experiment in MuJoCo (needs ``[sim]``);
 * ``check-gains``: the discrete-time bound verdict and the paper's recommended gains;
@@ -86,10 +87,16 @@ def _require_matplotlib() -> None:
 
 
 def _run_scenes(
-    scenes: list[Any], args: argparse.Namespace, robot: Any = None, *, reproduction: bool = False
+    scenes: list[Any],
+    args: argparse.Namespace,
+    robot: Any = None,
+    *,
+    reproduction: bool = False,
+    moving: bool = False,
 ) -> int:
     """Run point-mass scenes (and the Panda scene ``robot``) into ``args.out``: figures,
-    data, the paper's claims where they apply, the sensitivity re-runs, the report."""
+    data, the paper's claims where they apply, the sensitivity re-runs, the report;
+    ``moving``: also the moving-obstacle study (beyond the paper, its own section)."""
     from . import run_scene, total_steps
     from .claims import has_claims
     from .point_mass import figures
@@ -127,6 +134,19 @@ def _run_scenes(
             section = run_robot(robot, out, args.seed, _stderr_line, sensitivity=mode)
             if not section.claims:
                 print("  skipped: " + section.lines[0], file=sys.stderr)
+        study = None
+        if moving:
+            from .moving import run_moving_study
+            from .moving import total_steps as moving_steps
+            from .moving.report import add_to_report, study_report
+            from .moving.study import load_study_scene
+
+            moving_scene = load_study_scene()
+            with _progress_bar(moving_steps(moving_scene), moving_scene.name) as bar:
+                moving_result = run_moving_study(
+                    moving_scene, epochs=args.epochs, seed=args.seed, progress=bar.update
+                )
+            study = study_report(moving_result, out)
         write_data(results, out)
         elapsed = time.perf_counter() - started
         report = build_report(
@@ -141,8 +161,12 @@ def _run_scenes(
             sensitivity_size=size,
             robot=section,
             robot_scene=robot,
+            beyond=[] if study is None else [study.claims],
+            extra_sections=[] if study is None else [study.section],
             reproduction=reproduction,
         )
+        if study is not None:
+            report = add_to_report(report, study, alone=not scenes and robot is None)
         path = write_report(report, out)
     claims = [c for s in report.claims for c in s.claims]
     if not claims:
@@ -162,9 +186,10 @@ def _run_scenes(
 
 def _reproduce(args: argparse.Namespace) -> int:
     from ..robots.panda import simulation_available
+    from .moving import MOVING_SCENE
     from .scenes import BUILTIN_SCENES, PANDA_SCENE, load_scene
 
-    choices = [*BUILTIN_SCENES, PANDA_SCENE]
+    choices = [*BUILTIN_SCENES, PANDA_SCENE, MOVING_SCENE]
     names = list(BUILTIN_SCENES)
     if args.only:
         unknown = sorted(set(args.only) - set(choices))
@@ -178,7 +203,9 @@ def _reproduce(args: argparse.Namespace) -> int:
     robot = PANDA_SCENE if wants_robot else None
     if robot is not None and simulation_available():
         robot = load_scene(PANDA_SCENE)
-    return _run_scenes([load_scene(n) for n in names], args, robot, reproduction=True)
+    moving = not args.only or MOVING_SCENE in args.only
+    scenes = [load_scene(n) for n in names]
+    return _run_scenes(scenes, args, robot, reproduction=True, moving=moving)
 
 
 def _run(args: argparse.Namespace) -> int:
@@ -368,7 +395,7 @@ def build_parser() -> argparse.ArgumentParser:
         "--only",
         nargs="+",
         metavar="NAME",
-        help="run only these experiments (scene names, or 'panda')",
+        help="run only these experiments (scene names, 'panda' or 'moving_obstacles')",
     )
     reproduce.set_defaults(handler=_reproduce)
 

@@ -50,13 +50,15 @@ class Boundary(Obstacle):
         inward = as_scalar(margin, "margin", nonnegative=True)
         if inward > MAX_LENGTH:
             raise InvalidGeometryError(f"margin: must be <= {MAX_LENGTH:.0e} m, got {inward}")
+        moves_on_path = shape.motion is not None  # the room follows the shape's path
         super().__init__(
-            shape.center,
+            shape.anchor if moves_on_path else shape.center,
             rotation=shape.rotation,
             reference_point=shape.local_reference_point,
             distance_scaling=shape.distance_scaling,
-            linear_velocity=shape.linear_velocity,
+            linear_velocity=None if moves_on_path else shape.linear_velocity,
             angular_velocity=shape.angular_velocity if shape.dimension in (2, 3) else None,
+            motion=shape.motion,
         )
         self._margin = inward
         self._shape = shape

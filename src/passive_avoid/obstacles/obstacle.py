@@ -25,6 +25,7 @@ import numpy as np
 from .._core import evaluate_obstacles, layout
 from .._validation import MAX_DIMENSION, as_float_array, as_scalar, as_vector
 from ..exceptions import InvalidGeometryError, InvalidParameterError, ShapeError
+from .motion import Motion
 from .rotation import integrate_rotation, rotation_matrix
 
 #: Supported range of every obstacle length (semi-axes, side lengths, radii, the inflated
@@ -92,6 +93,11 @@ class Obstacle(ABC):
         linear_velocity: Velocity of the obstacle, shape ``(N,)`` [m/s].
         angular_velocity: Angular velocity [rad/s]: a number in 2-D, a 3-vector in 3-D
             (world frame), about ``center``.
+        motion: A prescribed path of the center (:mod:`passive_avoid.obstacles.motion`).
+            ``center`` is then its anchor: the obstacle starts at ``center +
+            motion.offset(0)`` with velocity ``motion.velocity(0)``, and
+            :meth:`ObstacleSet.step` keeps it on the path. Not together with
+            ``linear_velocity`` (the path gives the velocity).
     """
 
     #: Shape code used by the geometry kernel (``shapes.h`` in :mod:`passive_avoid._core`).
@@ -107,6 +113,7 @@ class Obstacle(ABC):
         distance_scaling: float = 1.0,
         linear_velocity: Any = None,
         angular_velocity: Any = None,
+        motion: Motion | None = None,
     ) -> None:
         self._center = as_vector(center, "center")
         dimension = self._center.shape[0]
@@ -133,6 +140,27 @@ class Obstacle(ABC):
             else as_vector(linear_velocity, "linear_velocity", dimension)
         )
         self._angular_velocity = self._parse_angular_velocity(angular_velocity, dimension)
+        self._motion, self._anchor = None, None
+        if motion is not None:
+            self._attach_motion(motion, linear_velocity is not None)
+
+    def _attach_motion(self, motion: Any, has_velocity: bool) -> None:
+        if not isinstance(motion, Motion):
+            raise InvalidParameterError(
+                f"motion: expected a Motion (passive_avoid.obstacles.motion), got "
+                f"{type(motion).__name__}"
+            )
+        if motion.dimension != self.dimension:
+            raise ShapeError(
+                f"motion: the path is {motion.dimension}-D, the obstacle {self.dimension}-D"
+            )
+        if has_velocity:
+            raise InvalidParameterError(
+                "linear_velocity: conflicts with motion (the path gives the velocity)"
+            )
+        self._motion, self._anchor = motion, self._center
+        self._center = self._anchor + motion.offset(0.0)
+        self._linear_velocity = motion.velocity(0.0)
 
     @staticmethod
     def _parse_angular_velocity(value: Any, dimension: int) -> np.ndarray:
@@ -199,6 +227,23 @@ class Obstacle(ABC):
         return self._angular_velocity.copy()
 
     @property
+    def motion(self) -> Motion | None:
+        """The prescribed path of the center, or ``None``."""
+        return self._motion
+
+    @property
+    def anchor(self) -> np.ndarray | None:
+        """The point the path's offsets are measured from [m] (``None`` without a path)."""
+        return None if self._anchor is None else self._anchor.copy()
+
+    def center_at(self, t: Any) -> np.ndarray:
+        """The center at time(s) ``t`` of the obstacle's path, ``(..., N)`` [m]; requires a
+        :attr:`motion`."""
+        if self._motion is None:
+            raise InvalidParameterError("t: the obstacle has no motion; its center is fixed")
+        return self._anchor + self._motion.offset(t)
+
+    @property
     @abstractmethod
     def bounding_radius(self) -> float:
         """Radius of a ball about :attr:`center` that contains the inflated shape [m]."""
@@ -210,15 +255,24 @@ class Obstacle(ABC):
 
     @property
     def is_moving(self) -> bool:
-        """Whether the obstacle has a non-zero linear or angular velocity."""
-        return bool(np.any(self._linear_velocity) or np.any(self._angular_velocity))
+        """Whether the obstacle has a path or a non-zero linear or angular velocity."""
+        return bool(
+            self._motion is not None
+            or np.any(self._linear_velocity)
+            or np.any(self._angular_velocity)
+        )
 
     def _set_pose(self, center: np.ndarray, rotation: np.ndarray) -> None:
         self._center = center
         self._rotation = rotation
 
-    def _advanced_pose(self, dt: float) -> tuple[np.ndarray, np.ndarray]:
-        center = self._center + dt * self._linear_velocity
+    def _advanced_pose(self, dt: float, time: float) -> tuple[np.ndarray, np.ndarray]:
+        """The pose ``dt`` seconds on, ``time`` the set's clock after the step: on the path
+        (exact) or by the velocity (explicit Euler); the rotation by the angular velocity."""
+        if self._motion is not None:
+            center = self._anchor + self._motion.offset(time)
+        else:
+            center = self._center + dt * self._linear_velocity
         rotation = self._rotation
         if np.any(self._angular_velocity):
             rotation = integrate_rotation(rotation, self._angular_velocity, dt)

@@ -135,6 +135,10 @@ class ObstacleSet:
             raise ShapeError(
                 f"dimension: must be >= 2 and <= {MAX_DIMENSION}, got {self._dimension}"
             )
+        for obstacle in self._obstacles:  # the clock starts at 0: paths at their start
+            if obstacle.motion is not None:
+                obstacle._set_pose(obstacle.center_at(0.0), obstacle._rotation)
+                obstacle._linear_velocity = obstacle.motion.velocity(0.0)
         self._kinds = np.array([o.kind for o in self._obstacles], dtype=np.int64)
         size = layout(self._dimension)[-1]
         self._params = np.zeros((len(self._obstacles), size))
@@ -144,6 +148,7 @@ class ObstacleSet:
         if moving is not None:
             self._moving = self._moving or as_flag(moving, "moving")
         self._linked: set[int] = set()  # obstacles whose pose arrays view their rows
+        self._time = 0.0
         self._clouds = [(i, o) for i, o in enumerate(self._obstacles) if isinstance(o, PointCloud)]
         self._packed = np.array(
             [i for i, o in enumerate(self._obstacles) if not isinstance(o, PointCloud)],
@@ -333,13 +338,24 @@ class ObstacleSet:
         return out.reshape(*points.shape[:-1], k, n)
 
     # -- motion ------------------------------------------------------------------------
+    @property
+    def time(self) -> float:
+        """The set's clock [s]: the sum of the ``dt`` of every :meth:`step` (0 at
+        construction). Obstacles with a :attr:`~Obstacle.motion` sit on their path at this
+        time."""
+        return self._time
+
     def step(self, dt: float) -> None:
-        """Advance every moving obstacle by its velocity over ``dt`` seconds."""
+        """Advance the clock by ``dt`` seconds and every moving obstacle with it: an
+        obstacle with a :attr:`~Obstacle.motion` to its path's pose and velocity at the new
+        time (exact), any other by its velocity (explicit Euler); rotations by the angular
+        velocities. Poses set in between (:meth:`set_pose`) are overridden by a path."""
         dt = as_scalar(dt, "dt", nonnegative=True)
+        time = self._time + dt
         poses = {}
         for index, obstacle in enumerate(self._obstacles):
             if obstacle.is_moving:
-                center, rotation = obstacle._advanced_pose(dt)
+                center, rotation = obstacle._advanced_pose(dt, time)
                 if not np.all(np.abs(center) <= MAX_MAGNITUDE):
                     raise NonFiniteError(
                         f"dt: advancing obstacle {index} by dt = {dt:.3g} s moves its center "
@@ -347,7 +363,11 @@ class ObstacleSet:
                     )
                 poses[index] = center, rotation
         for index, (center, rotation) in poses.items():  # all or nothing
+            motion = self._obstacles[index].motion
+            if motion is not None:
+                self._obstacles[index]._linear_velocity = motion.velocity(time)
             self._store_pose(index, center, rotation)
+        self._time = time
 
     def set_pose(self, index: int, center: Any = None, rotation: Any = None) -> None:
         """Move obstacle ``index`` to a new pose (``None`` keeps that part)."""

@@ -121,8 +121,8 @@ def _section_lines(section: ClaimSection) -> list[str]:
     fails = [c for c in section.claims if c.verdict is Verdict.FAILS]
     open_ = [c for c in section.claims if c.verdict is Verdict.INCONCLUSIVE]
     shaky = [c for c in section.claims if c.verdict is Verdict.HOLDS and c.depends_on]
-    where = "the paper" if section.origin == PAPER else "these claims"
-    lines += [f"### Where {where} does not hold", ""]
+    where = "the paper does" if section.origin == PAPER else "these claims do"
+    lines += [f"### Where {where} not hold", ""]
     lines += [_bullet(c) for c in fails] or ["- Every claim that was decided holds."]
     lines += ["", "### Holds only under some readings", ""]
     lines += [_bullet(c) + f" It fails under: {'; '.join(c.depends_on)}." for c in shaky] or [

@@ -1,7 +1,8 @@
 """The experiments as data: scene files (TOML) and their reader.
 
 Built-in scenes live next to this module (``*.toml``): the paper's five point-mass
-simulations and its Franka Panda experiment. :func:`load_scene` takes a built-in name or
+simulations and its Franka Panda experiment, and the scenes of the studies beyond the
+paper (:data:`BEYOND_SCENES`). :func:`load_scene` takes a built-in name or
 a path to a user's own file; ``[experiment] kind`` selects the reader (``panda`` or one of
 the point-mass kinds).
 """
@@ -30,11 +31,13 @@ BUILTIN_SCENES = (
 )
 #: The paper's robot experiment.
 PANDA_SCENE = "panda"
+#: Scenes of the studies beyond the paper (``docs/moving_obstacles.md``).
+BEYOND_SCENES = ("moving_obstacles",)
 
 
 def builtin_scene_path(name: str) -> Path:
     """Path of a built-in scene file."""
-    names = (*BUILTIN_SCENES, PANDA_SCENE)
+    names = (*BUILTIN_SCENES, PANDA_SCENE, *BEYOND_SCENES)
     if name not in names:
         raise SceneError(f"scene: unknown built-in scene {name!r}; choose from {', '.join(names)}")
     return Path(str(resources.files(__name__).joinpath(f"{name}.toml")))
@@ -119,7 +122,8 @@ def load_scene(name_or_path: str | os.PathLike[str]) -> Scene | PandaScene:
             f"{type(name_or_path).__name__}"
         )
     text = str(name_or_path)
-    path = builtin_scene_path(text) if text in (*BUILTIN_SCENES, PANDA_SCENE) else Path(text)
+    builtin = (*BUILTIN_SCENES, PANDA_SCENE, *BEYOND_SCENES)
+    path = builtin_scene_path(text) if text in builtin else Path(text)
     try:
         content = path.read_text(encoding="utf-8")
     except OSError as error:
@@ -130,6 +134,7 @@ def load_scene(name_or_path: str | os.PathLike[str]) -> Scene | PandaScene:
 
 
 __all__ = [
+    "BEYOND_SCENES",
     "BUILTIN_SCENES",
     "PANDA_SCENE",
     "DisturbanceSpec",

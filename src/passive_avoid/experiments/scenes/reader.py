@@ -7,7 +7,9 @@ module only maps tables to calls. A key the constructor does not take, a missing
 key, or a value the constructor rejects raises :class:`~passive_avoid.exceptions.SceneError`
 naming the file and the key path. Orientations are written ``rotation_deg`` (2-D angle),
 ``quaternion`` (3-D, ``w x y z``) or ``rotation`` (a matrix); ``angle_deg`` for
-``rotated_linear``.
+``rotated_linear``. An obstacle's ``motion`` sub-table (``type`` = ``linear``,
+``waypoints``, ``sinusoid``) maps onto :mod:`passive_avoid.obstacles.motion` and gives the
+shape its path (``center`` is the path's anchor).
 """
 
 from __future__ import annotations
@@ -34,9 +36,12 @@ from ...obstacles import (
     Cylinder,
     Ellipsoid,
     HalfSpace,
+    LinearMotion,
     ObstacleSet,
     PointCloud,
+    SinusoidalMotion,
     StarShape,
+    WaypointMotion,
 )
 
 _REQUIRED = object()
@@ -54,6 +59,8 @@ SHAPES = {
 #: Obstacle table types that are not one shape's constructor: a boundary around a nested
 #: ``shape`` table, and the geoms of an MJCF file (``file``, ``geoms`` or ``bodies``).
 COMPOSITES = ("boundary", "mjcf")
+#: Paths of an obstacle's ``[obstacles.motion]`` table, by ``type``.
+MOTIONS = {"linear": LinearMotion, "waypoints": WaypointMotion, "sinusoid": SinusoidalMotion}
 #: The key naming a shape's position, for dimension errors.
 _POSITION_KEY = {"capsule": "start", "half_space": "point", "point_cloud": "points"}
 FIELDS = {"linear": LinearAttractor, "constant": ConstantVelocity, "rotated_linear": RotatedLinear}
@@ -216,6 +223,8 @@ def _build_shape(table: Table, dimension: int) -> Any:
     if kind == "mjcf":
         raise table.error("type", "'mjcf' tables belong in [[obstacles]] directly")
     if kind == "boundary":
+        if "motion" in table.data:
+            raise table.error("motion", "belongs in the boundary's [shape] table")
         inner = _build_shape(table.table("shape"), dimension)
         return table.build(Boundary, inner)
     if kind == "point_cloud" and "file" in table.data:
@@ -224,8 +233,18 @@ def _build_shape(table: Table, dimension: int) -> Any:
         path = _relative_path(table, table.text("file"))
         table.data["points"] = table.wrap(lambda: _load_points(path))
     rotation = _orientation(table)
-    obstacle = table.build(SHAPES[kind], rotation=rotation)
+    fixed = {} if "motion" not in table.data else {"motion": _build_motion(table, dimension)}
+    obstacle = table.build(SHAPES[kind], rotation=rotation, **fixed)
     return _check_dimension(table, obstacle, dimension, _POSITION_KEY.get(kind, "center"))
+
+
+def _build_motion(table: Table, dimension: int) -> Any:
+    """An obstacle's ``motion`` sub-table as a :class:`~passive_avoid.obstacles.Motion`."""
+    motion = table.table("motion")
+    kind = motion.text("type", choices=tuple(MOTIONS))
+    built = motion.build(MOTIONS[kind])
+    key = {"linear": "velocity", "waypoints": "points", "sinusoid": "amplitude"}[kind]
+    return _check_dimension(motion, built, dimension, key)
 
 
 def _relative_path(table: Table, name: str) -> Path:

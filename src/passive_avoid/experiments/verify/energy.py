@@ -15,6 +15,20 @@ from .result import CheckResult
 STEPS = 800
 
 
+def energy_balance_error(velocity, force, next_velocity, mass: float, dt: float) -> np.ndarray:
+    """Relative error of the discrete energy balance of one explicit Euler step,
+    ``W_{t+1} - W_t = dt v.F + dt^2 |F|^2 / (2 m)`` (eq:energy_system; exact for the Euler
+    velocity update ``v_{t+1} = v_t + dt F / m``), for arrays ``(..., N)`` of the velocities
+    [m/s] and total forces [N] of a point of mass ``mass`` [kg]; shape ``(...)``."""
+    with np.errstate(all="ignore"):
+        energy, energy_next = kinetic_energy(velocity, mass), kinetic_energy(next_velocity, mass)
+        predicted = dt * np.einsum("...i,...i->...", velocity, force) + dt**2 * np.einsum(
+            "...i,...i->...", force, force
+        ) / (2 * mass)
+        scale = np.maximum(np.abs(predicted) + energy + energy_next, 1e-300)
+        return np.abs(energy_next - energy - predicted) / scale
+
+
 def _run(controller, field, plant, x0, v0, disturbance):
     """Closed loop with an external force ``disturbance(t, x, v)``; returns the history."""
     x, v = x0.copy(), v0.copy()
@@ -26,15 +40,8 @@ def _run(controller, field, plant, x0, v0, disturbance):
         total = force + external
         mass = float(plant.mass)
         with np.errstate(all="ignore"):
-            energy = kinetic_energy(v, mass)
             x_next, v_next = plant.step(x, v, total, check=False)
-            # explicit Euler: W_{t+1} - W_t = dt v.F + dt^2 |F|^2 / (2 m), exactly
-            predicted = plant.dt * np.einsum("ij,ij->i", v, total) + plant.dt**2 * np.einsum(
-                "ij,ij->i", total, total
-            ) / (2 * mass)
-            actual = kinetic_energy(v_next, mass) - energy
-            scale = np.maximum(np.abs(predicted) + energy + kinetic_energy(v_next, mass), 1e-300)
-            balance_errors.append(np.max(np.abs(actual - predicted) / scale))
+        balance_errors.append(np.max(energy_balance_error(v, total, v_next, mass, plant.dt)))
         x, v = x_next, v_next
         speeds.append(np.linalg.norm(v, axis=-1))
         if not np.all(np.isfinite(v)) or np.max(np.abs(v)) > 1e12:
