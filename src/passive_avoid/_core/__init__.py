@@ -43,6 +43,7 @@ from ._kernels import (
     TRAPEZOID,
     avoid,
     base_velocities,
+    body_forces,
     box_signed_distance,
     closed_loop_step,
     cloud_build,
@@ -60,6 +61,7 @@ from ._kernels import (
     mujoco_rows,
     obstacle_velocities,
     set_rows,
+    whole_arm,
 )
 
 __all__ = [
@@ -96,6 +98,7 @@ __all__ = [
     "TRAPEZOID",
     "avoid",
     "base_velocities",
+    "body_forces",
     "box_signed_distance",
     "closed_loop_step",
     "cloud_build",
@@ -113,4 +116,5 @@ __all__ = [
     "mujoco_rows",
     "obstacle_velocities",
     "set_rows",
+    "whole_arm",
 ]

@@ -3,7 +3,8 @@
 * ``reproduce``: every built-in experiment of the paper, report + figures + data, and the
   studies beyond the paper (moving obstacles), each in its own section;
 * ``run SCENE``: one scene file (point-mass or Panda), same outputs;
-* ``panda``: the paper's Franka Panda experiment in MuJoCo (needs ``[sim]``);
+* ``panda``: the Franka Panda experiments in MuJoCo (needs ``[sim]``): ``--experiment
+  paper`` (the paper's) or ``whole-arm`` (a link at risk, beyond the paper);
 * ``check-gains``: the discrete-time bound verdict and the paper's recommended gains;
 * ``verify``: the paper's guarantees as executable checks, with a report;
 * ``compare``: five controllers head to head (velocity-preserving, obstacle-aware, the
@@ -92,11 +93,13 @@ def _run_scenes(
     robot: Any = None,
     *,
     reproduction: bool = False,
+    whole_arm: Any = None,
     moving: bool = False,
 ) -> int:
-    """Run point-mass scenes (and the Panda scene ``robot``) into ``args.out``: figures,
-    data, the paper's claims where they apply, the sensitivity re-runs, the report;
-    ``moving``: also the moving-obstacle study (beyond the paper, its own section)."""
+    """Run point-mass scenes (and the Panda scene ``robot``, and the whole-arm Panda scene
+    ``whole_arm``) into ``args.out``: figures, data, the paper's claims where they apply,
+    the sensitivity re-runs, the claims beyond the paper, the report; ``moving``: also the
+    moving-obstacle study (beyond the paper, its own section)."""
     from . import run_scene, total_steps
     from .claims import has_claims
     from .point_mass import figures
@@ -134,6 +137,15 @@ def _run_scenes(
             section = run_robot(robot, out, args.seed, _stderr_line, sensitivity=mode)
             if not section.claims:
                 print("  skipped: " + section.lines[0], file=sys.stderr)
+        beyond, extra_sections, extra_record = [], [], {}
+        if whole_arm is not None:
+            from .panda.whole_arm import run_whole_arm
+
+            print("whole-arm avoidance (MuJoCo): conditions x trials", file=sys.stderr)
+            claim_section, part, extra_record = run_whole_arm(
+                whole_arm, out, args.seed, _stderr_line
+            )
+            beyond, extra_sections = [claim_section], [part]
         study = None
         if moving:
             from .moving import run_moving_study
@@ -147,6 +159,8 @@ def _run_scenes(
                     moving_scene, epochs=args.epochs, seed=args.seed, progress=bar.update
                 )
             study = study_report(moving_result, out)
+            beyond.append(study.claims)
+            extra_sections.append(study.section)
         write_data(results, out)
         elapsed = time.perf_counter() - started
         report = build_report(
@@ -161,12 +175,14 @@ def _run_scenes(
             sensitivity_size=size,
             robot=section,
             robot_scene=robot,
-            beyond=[] if study is None else [study.claims],
-            extra_sections=[] if study is None else [study.section],
+            beyond=beyond,
+            extra_sections=extra_sections,
             reproduction=reproduction,
         )
+        report.record.update(extra_record)
         if study is not None:
-            report = add_to_report(report, study, alone=not scenes and robot is None)
+            alone = not scenes and robot is None and whole_arm is None
+            report = add_to_report(report, study, alone=alone)
         path = write_report(report, out)
     claims = [c for s in report.claims for c in s.claims]
     if not claims:
@@ -187,9 +203,10 @@ def _run_scenes(
 def _reproduce(args: argparse.Namespace) -> int:
     from ..robots.panda import simulation_available
     from .moving import MOVING_SCENE
-    from .scenes import BUILTIN_SCENES, PANDA_SCENE, load_scene
+    from .scenes import BUILTIN_SCENES, PANDA_SCENE, PANDA_WHOLE_ARM_SCENE, load_scene
 
-    choices = [*BUILTIN_SCENES, PANDA_SCENE, MOVING_SCENE]
+    panda_scenes = (PANDA_SCENE, PANDA_WHOLE_ARM_SCENE)
+    choices = [*BUILTIN_SCENES, *panda_scenes, MOVING_SCENE]
     names = list(BUILTIN_SCENES)
     if args.only:
         unknown = sorted(set(args.only) - set(choices))
@@ -203,9 +220,12 @@ def _reproduce(args: argparse.Namespace) -> int:
     robot = PANDA_SCENE if wants_robot else None
     if robot is not None and simulation_available():
         robot = load_scene(PANDA_SCENE)
+    whole_arm = None  # beyond the paper; needs the simulator (the Panda section says so)
+    if (not args.only or PANDA_WHOLE_ARM_SCENE in args.only) and simulation_available():
+        whole_arm = load_scene(PANDA_WHOLE_ARM_SCENE)
     moving = not args.only or MOVING_SCENE in args.only
     scenes = [load_scene(n) for n in names]
-    return _run_scenes(scenes, args, robot, reproduction=True, moving=moving)
+    return _run_scenes(scenes, args, robot, reproduction=True, whole_arm=whole_arm, moving=moving)
 
 
 def _run(args: argparse.Namespace) -> int:
@@ -224,12 +244,30 @@ def _panda(args: argparse.Namespace) -> int:
         raise InvalidParameterError(f"panda: MuJoCo or example-robot-data missing: {INSTALL_HINT}")
     if args.video is not None and args.video.suffix.lower() != ".mp4":
         raise InvalidParameterError(f"--video: expected a .mp4 path, got {args.video}")
+    if args.rerun is not None and args.rerun.suffix.lower() != ".rrd":
+        raise InvalidParameterError(f"--rerun: expected a .rrd path, got {args.rerun}")
+    if args.rerun is not None:
+        from .panda.recording import require_rerun
+
+        require_rerun()
     from .panda.experiment import run_experiment
     from .panda.report import text_table
     from .reporting.outputs import staged_directory
-    from .scenes import PANDA_SCENE, PandaScene, load_scene
+    from .scenes import PANDA_EXPERIMENTS, PandaScene, load_scene
 
-    scene = load_scene(PANDA_SCENE if args.scene is None else args.scene)
+    experiment = "paper" if args.experiment is None else args.experiment
+    if experiment not in PANDA_EXPERIMENTS:
+        raise InvalidParameterError(
+            f"--experiment: expected one of {', '.join(PANDA_EXPERIMENTS)}, got {experiment!r}"
+        )
+    if args.scene is not None and args.experiment is not None:
+        raise InvalidParameterError("--scene: give either --scene or --experiment, not both")
+    scene = load_scene(PANDA_EXPERIMENTS[experiment] if args.scene is None else args.scene)
+    if args.out is None:
+        from .reporting.outputs import check_output_dir
+
+        folder = "panda" if args.scene is not None else PANDA_EXPERIMENTS[experiment]
+        args.out = check_output_dir(Path("results") / folder)
     if not isinstance(scene, PandaScene):
         raise InvalidParameterError(
             f"--scene: {args.scene} is not a Panda scene ([experiment] kind = 'panda')"
@@ -238,6 +276,9 @@ def _panda(args: argparse.Namespace) -> int:
         video = None
         if args.video is not None:
             video = args.video if args.video.is_absolute() else out / args.video
+        rerun = None
+        if args.rerun is not None:
+            rerun = args.rerun if args.rerun.is_absolute() else out / args.rerun
         results = run_experiment(
             trials=args.trials,
             seed=args.seed,
@@ -245,6 +286,7 @@ def _panda(args: argparse.Namespace) -> int:
             progress=None if args.quiet else print,
             scene=scene,
             video=video,
+            rerun=rerun,
         )
     print()
     print(text_table(results))
@@ -286,6 +328,12 @@ def _verify(args: argparse.Namespace) -> int:
 
     started = time.perf_counter()
     scenes = args.scenes or list(DEFAULT_SCENES)
+    if not args.scenes:
+        from ..robots.panda import simulation_available
+        from .scenes import PANDA_WHOLE_ARM_SCENE
+
+        if simulation_available():  # the whole-arm checks on the Panda
+            scenes.append(PANDA_WHOLE_ARM_SCENE)
     verification = verify(
         scenes,
         samples=args.samples,
@@ -395,7 +443,8 @@ def build_parser() -> argparse.ArgumentParser:
         "--only",
         nargs="+",
         metavar="NAME",
-        help="run only these experiments (scene names, 'panda' or 'moving_obstacles')",
+        help="run only these experiments (scene names, 'panda', 'panda_whole_arm' or "
+        "'moving_obstacles')",
     )
     reproduce.set_defaults(handler=_reproduce)
 
@@ -410,11 +459,18 @@ def build_parser() -> argparse.ArgumentParser:
 
     panda = command(
         "panda",
-        help="simulate the paper's Franka Panda experiment in MuJoCo (needs [sim])",
-        description="Franka Panda passing a cube, pushed toward it (Huber et al., RA-L 2024, "
-        "sec. V-D): obstacle-aware vs velocity-preserving vs undisturbed, the paper's table "
-        "beside the simulated one, figures and an optional MP4.",
+        help="simulate the Franka Panda experiments in MuJoCo (needs [sim])",
+        description="--experiment paper: the Panda passing a cube, pushed toward it (Huber "
+        "et al., RA-L 2024, sec. V-D): obstacle-aware vs velocity-preserving vs undisturbed "
+        "(and whole-arm), the paper's table beside the simulated one. --experiment "
+        "whole-arm: the elbow pushed toward a pole beside its path: whole-arm vs TCP-only "
+        "obstacle-aware vs velocity-preserving, and both undisturbed motions. Figures, an "
+        "optional MP4 and an optional 3-D recording.",
     )
+    panda.add_argument(
+        "--experiment", default=None, metavar="NAME",
+        help="paper (default) or whole-arm",
+    )  # fmt: skip
     panda.add_argument(
         "--trials", type=_count(1), default=None, metavar="N",
         help="trials per condition (default: the scene file's, 10)",
@@ -424,8 +480,8 @@ def build_parser() -> argparse.ArgumentParser:
         help="seed of the per-trial randomisation (default: the scene file's, 0)",
     )  # fmt: skip
     panda.add_argument(
-        "--out", type=Path, default=Path("results/panda"), metavar="DIR",
-        help="output folder (default: results/panda)",
+        "--out", type=Path, default=None, metavar="DIR",
+        help="output folder (default: results/panda, results/panda_whole_arm for whole-arm)",
     )  # fmt: skip
     panda.add_argument(
         "--video", type=Path, default=None, metavar="PATH.mp4",
@@ -433,7 +489,12 @@ def build_parser() -> argparse.ArgumentParser:
     )  # fmt: skip
     panda.add_argument(
         "--scene", type=Path, default=None, metavar="FILE.toml",
-        help="scene file (default: the built-in scene 'panda')",
+        help="scene file (default: the experiment's built-in scene)",
+    )  # fmt: skip
+    panda.add_argument(
+        "--rerun", type=Path, default=None, metavar="PATH.rrd",
+        help="also write a 3-D recording for the rerun viewer (needs [viz]; relative paths "
+        "go into --out)",
     )  # fmt: skip
     panda.add_argument("--quiet", action="store_true", help="no per-trial progress lines")
     panda.set_defaults(handler=_panda)
@@ -462,7 +523,8 @@ def build_parser() -> argparse.ArgumentParser:
         "scenes",
         nargs="*",
         metavar="SCENE",
-        help="scene files or built-in names (default: the paper's scenes)",
+        help="scene files or built-in names (default: the paper's scenes, and the whole-arm "
+        "Panda scene with [sim])",
     )
     check.add_argument("--samples", type=_count(1), default=2000, help="states sampled per scene")
     check.add_argument("--seed", type=_count(0), default=0, help="seed of the sampling")
@@ -501,7 +563,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
-        if hasattr(args, "out"):
+        if getattr(args, "out", None) is not None:
             from .reporting.outputs import check_output_dir
 
             args.out = check_output_dir(args.out)

@@ -80,7 +80,10 @@ def _variant(scene: Any, changes: dict[str, Any], pushed_only: bool, duration: f
     variant = with_values(scene, changes)
     data = variant.to_dict()
     if pushed_only:
-        data["conditions"] = [c for c in data["conditions"] if c.get("pushed", True)]
+        # the paper's pushed conditions (the whole-arm condition is beyond the paper)
+        data["conditions"] = [
+            c for c in data["conditions"] if c.get("pushed", True) and not c.get("whole_arm")
+        ]
     if duration is not None:
         data["experiment"]["duration"] = min(duration, data["experiment"]["duration"])
     return scene_from_dict(data, variant.source)

@@ -13,6 +13,7 @@ from ...robots.panda._deps import require_mujoco
 from ..reporting.report import jsonable
 from ..reporting.statistics import wilson_interval
 from ..reporting.tables import markdown_table as table
+from ..scenes import PANDA_SCENE
 from .metrics import ConditionSummary
 from .results import PandaResults
 
@@ -55,29 +56,61 @@ def _collisions(summary: ConditionSummary) -> str:
     return f"{summary.collisions}/{summary.trials} ({100 * low:.0f}-{100 * high:.0f} %)"
 
 
+def is_paper_scene(results: PandaResults) -> bool:
+    """Whether the results are of the paper's scene (its table has the paper's columns)."""
+    return results.scene.name == PANDA_SCENE
+
+
 def table_rows(results: PandaResults) -> list[tuple[str, list[str]]]:
-    """The table as ``(row label, one cell per condition)`` in the paper's column order."""
+    """The table as ``(row label, one cell per condition)`` in the scene's column order;
+    the paper's values beside the simulated ones for the paper's scene only."""
     ordered: list[ConditionSummary] = list(results.summaries)
     paper = [PAPER_TABLE.get(s.condition) for s in ordered]
-    return [
+    on_paper = is_paper_scene(results)
+    geoms = results.scene.metrics.distance == "geoms"
+    distance = "Closest distance of any robot geom [mm]" if geoms else "Closest distance [mm]"
+    rows = [
         (
-            "Closest distance [mm], simulated",
+            f"{distance}, simulated",
             [
                 _pm(1000 * s.closest_distance_mean, 1000 * s.closest_distance_std, 0)
                 for s in ordered
             ],
         ),
-        (
-            "Closest distance [mm], paper",
-            [_paper(p, "closest_distance", 0) for p in paper],
-        ),
+    ]
+    if on_paper:
+        rows.append(
+            ("Closest distance [mm], paper", [_paper(p, "closest_distance", 0) for p in paper])
+        )
+    else:
+        rows.append(
+            (
+                "Closest distance, 95 % CI of the mean [mm]",
+                [
+                    f"[{1000 * s.closest_distance_ci_low:.0f}, "
+                    f"{1000 * s.closest_distance_ci_high:.0f}]"
+                    for s in ordered
+                ],
+            )
+        )
+        rows.append(
+            (
+                "TCP closest distance [mm]",
+                [_pm(1000 * s.tcp_distance_mean, 1000 * s.tcp_distance_std, 0) for s in ordered],
+            )
+        )
+    rows.append(
         (
             "Maximum force [N], simulated",
             [_pm(s.max_force_mean, s.max_force_std, 2) for s in ordered],
-        ),
-        ("Maximum force [N], paper", [_paper(p, "max_force", 2) for p in paper]),
+        )
+    )
+    if on_paper:
+        rows.append(("Maximum force [N], paper", [_paper(p, "max_force", 2) for p in paper]))
+    obstacle = "the box" if on_paper else "an obstacle"
+    rows += [
         (
-            "Collisions with the box, simulated (Wilson 95 %)",
+            f"Collisions with {obstacle}, simulated (Wilson 95 %)",
             [_collisions(s) for s in ordered],
         ),
         (
@@ -88,15 +121,22 @@ def table_rows(results: PandaResults) -> list[tuple[str, list[str]]]:
                 for s in ordered
             ],
         ),
+        (
+            "Energy injected by the damping [J]",
+            [_pm(s.energy_injected_mean, s.energy_injected_std, 2) for s in ordered],
+        ),
     ]
+    return rows
 
 
 def _caption(results: PandaResults) -> str:
     trials = results.summaries[0].trials
     t = results.timing
+    paper = "paper: 10 runs on the real robot" if is_paper_scene(results) else "beyond the paper"
     return (
         f"Mean ± std over {trials} trials per condition (seed {results.seed}, passive-avoid "
-        f"{results.version}); paper: 10 runs on the real robot. Simulation "
+        f"{results.version}); {paper}. Energy injected: the integral of the damping "
+        "power's positive part (the start from rest included). Simulation "
         f"{t.real_time_factor:.0f}x real time, torque law {1e6 * t.controller_cost:.0f} us "
         f"of {1e6 * t.step_cost:.0f} us per 2 ms step."
     )
@@ -151,7 +191,12 @@ def results_record(results: PandaResults) -> dict[str, Any]:
         )
     t = results.timing
     record = {
-        "experiment": "Franka Panda in MuJoCo (tab:evaluation_on_robot_arm)",
+        "experiment": (
+            "Franka Panda in MuJoCo (tab:evaluation_on_robot_arm)"
+            if is_paper_scene(results)
+            else f"Franka Panda in MuJoCo: {results.scene.title}"
+        ),
+        "scene_name": results.scene.name,
         "passive_avoid_version": results.version,
         "seed": results.seed,
         "trial_rng": "trial i draws from numpy.random.default_rng([seed, i])",
@@ -161,7 +206,11 @@ def results_record(results: PandaResults) -> dict[str, Any]:
         "platform": sys.platform,
         "scene": results.scene.to_dict(),
         "summaries": [s._asdict() for s in results.summaries],
-        "paper": {name: value._asdict() for name, value in PAPER_TABLE.items()},
+        "paper": (
+            {name: value._asdict() for name, value in PAPER_TABLE.items()}
+            if is_paper_scene(results)
+            else {}
+        ),
         "timing": {
             **t._asdict(),
             "real_time_factor": t.real_time_factor,
@@ -174,8 +223,9 @@ def results_record(results: PandaResults) -> dict[str, Any]:
 
 
 def write_outputs(results: PandaResults, out_dir: Path) -> dict[str, Path]:
-    """Write the tables, the JSON record and the two figures (PNG and SVG) into
-    ``out_dir``; the paths by kind (the figures' kinds name their PNG)."""
+    """Write the tables, the JSON record and the figures (PNG and SVG) into ``out_dir``:
+    two, plus ``panda_geom_distance`` and ``panda_closest_approach`` with whole-arm
+    conditions; the paths by kind (the figures' kinds name their PNG)."""
     from .figures import plot_distance_force, plot_trajectories
 
     out_dir.mkdir(parents=True, exist_ok=True)
@@ -189,10 +239,15 @@ def write_outputs(results: PandaResults, out_dir: Path) -> dict[str, Path]:
     files["json"].write_text(
         json.dumps(results_record(results), indent=1) + "\n", encoding="utf-8"
     )
-    for kind, plot in (
-        ("trajectories", plot_trajectories),
-        ("distance_force", plot_distance_force),
-    ):
+    plots = [("trajectories", plot_trajectories), ("distance_force", plot_distance_force)]
+    if any(c.whole_arm for c in results.scene.conditions):
+        from .whole_arm import plot_closest_approach, plot_geom_distance
+
+        plots += [
+            ("geom_distance", plot_geom_distance),
+            ("closest_approach", plot_closest_approach),
+        ]
+    for kind, plot in plots:
         png, svg = plot(results, out_dir)
         files[kind], files[f"{kind}_svg"] = png, svg
     return files
