@@ -111,6 +111,43 @@ def test_poses_and_velocities_follow_moving_bodies(scene, rng):
     )
 
 
+def test_mocap_velocities_are_the_differences_of_the_poses(scene):
+    """MuJoCo has no mocap velocities (cvel stays 0): a tracker's backward differences."""
+    from scipy.spatial.transform import Rotation
+
+    model, data = scene
+    obstacles = pa.ObstacleSet.from_mujoco(model, data, geoms=NAMES)
+    arm = obstacles[NAMES.index("arm")]
+    body = model.body("person")
+    mocap = body.mocapid[0]
+    velocity, rate = np.array([0.4, -0.3, 0.2]), np.array([0.0, 0.5, -1.0])  # [m/s], [rad/s]
+    start, turn0 = data.mocap_pos[mocap].copy(), Rotation.from_quat(
+        np.roll(data.mocap_quat[mocap], -1)
+    )  # fmt: skip
+    dt = model.opt.timestep
+    for step in range(1, 6):
+        data.mocap_pos[mocap] = start + velocity * step * dt
+        turn = Rotation.from_rotvec(rate * step * dt) * turn0
+        data.mocap_quat[mocap] = np.roll(turn.as_quat(), 1)  # w x y z
+        mujoco.mj_step(model, data)
+        assert np.all(data.cvel[body.id] == 0)  # what MuJoCo itself gives
+        obstacles.update_from_mujoco(data)
+        np.testing.assert_allclose(arm.angular_velocity, rate, atol=1e-9)
+        # the geom centre sits off the body origin: v + omega x r (r turns within the step)
+        lever = data.geom_xpos[model.geom("arm").id] - data.xpos[body.id]
+        tolerance = 5e-3 * np.linalg.norm(rate) * np.linalg.norm(lever)
+        expected = velocity + np.cross(rate, lever)
+        np.testing.assert_allclose(arm.linear_velocity, expected, atol=tolerance)
+    # an update at the same time keeps the estimate; a reset (time back) gives 0
+    obstacles.update_from_mujoco(data)
+    np.testing.assert_allclose(arm.angular_velocity, rate, atol=1e-9)
+    mujoco.mj_resetData(model, data)
+    mujoco.mj_forward(model, data)
+    obstacles.update_from_mujoco(data)
+    np.testing.assert_array_equal(arm.linear_velocity, 0.0)
+    np.testing.assert_array_equal(arm.angular_velocity, 0.0)
+
+
 def test_selection_by_body_robot_and_errors(scene):
     model, data = scene
     by_body = pa.ObstacleSet.from_mujoco(model, data, bodies=["blob"])

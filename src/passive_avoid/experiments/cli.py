@@ -244,6 +244,8 @@ def _panda(args: argparse.Namespace) -> int:
         raise InvalidParameterError(f"panda: MuJoCo or example-robot-data missing: {INSTALL_HINT}")
     if args.video is not None and args.video.suffix.lower() != ".mp4":
         raise InvalidParameterError(f"--video: expected a .mp4 path, got {args.video}")
+    if args.rerun is not None and args.experiment == "moving":
+        raise InvalidParameterError("--rerun: not available for --experiment moving")
     if args.rerun is not None and args.rerun.suffix.lower() != ".rrd":
         raise InvalidParameterError(f"--rerun: expected a .rrd path, got {args.rerun}")
     if args.rerun is not None:
@@ -272,6 +274,8 @@ def _panda(args: argparse.Namespace) -> int:
         raise InvalidParameterError(
             f"--scene: {args.scene} is not a Panda scene ([experiment] kind = 'panda')"
         )
+    if experiment == "moving" and args.scene is None:
+        return _panda_moving(args, scene)
     with staged_directory(args.out) as out:
         video = None
         if args.video is not None:
@@ -291,6 +295,24 @@ def _panda(args: argparse.Namespace) -> int:
     print()
     print(text_table(results))
     for kind, path in results.files.items():
+        final = args.out / Path(path).relative_to(out) if Path(path).is_relative_to(out) else path
+        print(f"  {kind:<15} {final}")
+    return 0
+
+
+def _panda_moving(args: argparse.Namespace, scene: Any) -> int:
+    """``panda --experiment moving``: the forearm's reach at three speeds."""
+    from .moving.panda import run_moving_panda, text_summary
+    from .reporting.outputs import staged_directory
+
+    with staged_directory(args.out) as out:
+        output = run_moving_panda(
+            scene, trials=args.trials, seed=args.seed, out_dir=out,
+            progress=None if args.quiet else print, video=args.video, command=_command_line(),
+        )  # fmt: skip
+    print()
+    print(text_summary(output))
+    for kind, path in output.files.items():
         final = args.out / Path(path).relative_to(out) if Path(path).is_relative_to(out) else path
         print(f"  {kind:<15} {final}")
     return 0
@@ -469,7 +491,8 @@ def build_parser() -> argparse.ArgumentParser:
     )
     panda.add_argument(
         "--experiment", default=None, metavar="NAME",
-        help="paper (default) or whole-arm",
+        help="paper (default), whole-arm or moving (a person's forearm reaches in at 0.5, "
+        "1 and 2 m/s)",
     )  # fmt: skip
     panda.add_argument(
         "--trials", type=_count(1), default=None, metavar="N",

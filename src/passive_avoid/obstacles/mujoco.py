@@ -8,6 +8,11 @@ itself (``import passive_avoid`` does not import it). Geom types map to shapes:
 ``geom_xmat`` and with the velocity of ``mj_objectVelocity``. The shapes' local frames are
 the geoms' (capsules, cylinders and planes have their axis / normal along local z, as in
 MuJoCo), so a pose update copies ``geom_xmat`` as it is.
+
+MuJoCo has no velocity for a mocap body (it is moved by writing ``mocap_pos`` /
+``mocap_quat``; its ``cvel`` stays 0): the velocities of geoms on mocap bodies are the
+backward differences of their poses between two updates at different ``data.time``
+(:class:`MocapVelocities`), what a motion-capture tracker gives.
 """
 
 from __future__ import annotations
@@ -15,8 +20,9 @@ from __future__ import annotations
 from typing import Any, NamedTuple
 
 import numpy as np
+from scipy.spatial.transform import Rotation
 
-from .._core import mujoco_rows
+from .._core import layout, mujoco_rows
 from ..exceptions import InvalidGeometryError, InvalidParameterError
 from .capsule import Capsule
 from .cuboid import Cuboid
@@ -33,22 +39,88 @@ GEOM_TYPES = {0: "plane", 1: "hfield", 2: "sphere", 3: "capsule", 4: "ellipsoid"
               5: "cylinder", 6: "box", 7: "mesh", 8: "sdf"}  # fmt: skip
 
 
+def _rotation_vector(now: np.ndarray, before: np.ndarray) -> np.ndarray:
+    """Rotation vectors (world frame) of the turns ``now before^T`` ``(R, 3)`` [rad], for
+    rotation matrices ``(R, 3, 3)``: ``theta / (2 sin theta) vee(T - T^T)``, its limit for
+    small angles, and SciPy's logarithm near a half turn."""
+    turn = np.einsum("rij,rkj->rik", now, before)
+    skew = np.stack([turn[:, 2, 1] - turn[:, 1, 2], turn[:, 0, 2] - turn[:, 2, 0],
+                     turn[:, 1, 0] - turn[:, 0, 1]], axis=-1)  # fmt: skip
+    cosine = np.clip(0.5 * (np.trace(turn, axis1=1, axis2=2) - 1.0), -1.0, 1.0)
+    angle = np.arccos(cosine)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        scale = np.where(angle < 1e-6, 0.5 + angle**2 / 12.0, angle / (2.0 * np.sin(angle)))
+    vector = scale[:, None] * skew
+    wide = angle > np.pi - 1e-3  # sin(theta) -> 0: the axis from SciPy
+    if np.any(wide):
+        vector[wide] = Rotation.from_matrix(turn[wide]).as_rotvec()
+    return vector
+
+
+class MocapVelocities:
+    """Velocities of the geoms on mocap bodies, from their poses at successive updates.
+
+    Between two updates at times ``t0 < t1`` the linear velocity is ``(c1 - c0) / (t1 -
+    t0)`` and the angular velocity (world frame) the rotation vector of ``R1 R0^T`` over
+    ``t1 - t0``: exact for constant velocities, and the velocity at ``t1 - dt / 2``
+    otherwise (a backward difference, as a tracker computes it). The first update, and one
+    after the time went back (a reset), gives 0; an update at the same time keeps the last
+    estimate.
+
+    Args:
+        rows: The set's rows of the geoms on mocap bodies.
+    """
+
+    def __init__(self, rows: np.ndarray) -> None:
+        self.rows = rows
+        self._time: float | None = None
+        self._center = np.zeros((rows.size, 3))
+        self._rotation = np.zeros((rows.size, 3, 3))
+        self._linear = np.zeros((rows.size, 3))
+        self._angular = np.zeros((rows.size, 3))
+
+    def update(self, params: np.ndarray, time: float) -> None:
+        """Estimate the velocities from the poses just written into ``params[rows]`` at
+        ``time`` [s], and write them there."""
+        rotation, reference, _, _, linear, angular, _ = layout(3)
+        center = params[self.rows, :3].copy()
+        matrix = params[self.rows, rotation:reference].reshape(-1, 3, 3).copy()
+        if self._time is None or time < self._time:
+            self._linear[:], self._angular[:] = 0.0, 0.0
+        elif time > self._time:
+            step = time - self._time
+            self._linear = (center - self._center) / step
+            if np.array_equal(matrix, self._rotation):
+                self._angular = np.zeros_like(self._angular)
+            else:
+                self._angular = _rotation_vector(matrix, self._rotation) / step
+        if self._time is None or time != self._time:
+            self._time, self._center, self._rotation = float(time), center, matrix
+        params[self.rows, linear:angular] = self._linear
+        params[self.rows, angular : angular + 3] = self._angular
+
+
 class MujocoSource(NamedTuple):
     """Where the moving obstacles of a set made by :func:`from_mujoco` come from: for each
-    moving obstacle its row in the set, its geom id, its body and that body's root."""
+    moving obstacle its row in the set, its geom id, its body and that body's root; the
+    velocities of those on mocap bodies (:class:`MocapVelocities`)."""
 
     rows: np.ndarray
     geoms: np.ndarray
     bodies: np.ndarray
     roots: np.ndarray
     names: tuple[str | None, ...] = ()  # the geom of every obstacle of the set, in order
+    mocap: MocapVelocities | None = None
 
     def update(self, obstacles: ObstacleSet, data: Any) -> None:
         """Copy poses (``geom_xpos``, ``geom_xmat``) and velocities (``cvel`` moved to the
-        geom's centre, as ``mj_objectVelocity``) into the set's packed rows."""
+        geom's centre, as ``mj_objectVelocity``; differences of poses on mocap bodies) into
+        the set's packed rows."""
         if self.rows.size:
             mujoco_rows(obstacles._params, self.rows, self.geoms, self.bodies, self.roots,
                         data.geom_xpos, data.geom_xmat, data.cvel, data.subtree_com)  # fmt: skip
+        if self.mocap is not None:
+            self.mocap.update(obstacles._params, float(data.time))
 
 
 def _names(view: Any, count: int) -> list[str | None]:
@@ -179,12 +251,14 @@ def from_mujoco(
         if model.body_mocapid[body] >= 0 or model.body_weldid[body] != 0
     ]
     result = ObstacleSet(obstacles, dimension=3, moving=bool(dynamic))
+    mocap = [row for row in dynamic if model.body_mocapid[bodies_of[row]] >= 0]
     result._mujoco = MujocoSource(
         rows=np.array(dynamic, dtype=np.int64),
         geoms=np.array([selected[r] for r in dynamic], dtype=np.int64),
         bodies=np.array([bodies_of[r] for r in dynamic], dtype=np.int64),
         roots=np.array([int(model.body_rootid[bodies_of[r]]) for r in dynamic], dtype=np.int64),
         names=tuple(geom_names[g] for g in selected),
+        mocap=MocapVelocities(np.array(mocap, dtype=np.int64)) if mocap else None,
     )
     # velocities of every geom from cvel, as mj_objectVelocity computes them
     every = np.arange(len(selected), dtype=np.int64)
@@ -194,6 +268,8 @@ def from_mujoco(
         np.array(bodies_of, dtype=np.int64),
         np.array([int(model.body_rootid[b]) for b in bodies_of], dtype=np.int64),
     ).update(result, data)
+    if result._mujoco.mocap is not None:  # the tracker's first pose
+        result._mujoco.mocap.update(result._params, float(data.time))
     result._link_rows(every)
     result._moving = result._moving or any(o.is_moving for o in obstacles)
     return result
@@ -204,4 +280,10 @@ def update_from_mujoco(obstacles: ObstacleSet, data: Any) -> None:
     obstacles.update_from_mujoco(data)
 
 
-__all__ = ["SUPPORTED_GEOMS", "MujocoSource", "from_mujoco", "update_from_mujoco"]
+__all__ = [
+    "SUPPORTED_GEOMS",
+    "MocapVelocities",
+    "MujocoSource",
+    "from_mujoco",
+    "update_from_mujoco",
+]

@@ -3,7 +3,10 @@
 :func:`run_experiment` draws ``trials`` seeded randomisations (start offset, push time,
 magnitude and direction), runs every condition on every draw (common random numbers:
 trial ``i`` of each condition gets the same draw), summarises the metrics and, given an
-output folder, writes the table, the JSON record and the figures.
+output folder, writes the table, the JSON record and the figures. Obstacles that move on
+paths are played on mocap bodies and tracked from MuJoCo
+(:class:`~..moving.world.MovingWorld`; trial ``i`` shifts their paths in time by the same
+amount in every condition).
 """
 
 from __future__ import annotations
@@ -13,14 +16,24 @@ import time
 from collections.abc import Callable
 from pathlib import Path
 
+import numpy as np
+
 from ... import __version__
 from ...exceptions import InvalidParameterError
 from ...robots.panda.arm import PandaArm
+from ..moving.world import MovingWorld, has_moving_obstacles
 from ..scenes import PANDA_SCENE, PandaScene, load_scene
 from .metrics import summarize
 from .push import draw_trials
 from .results import PandaResults, Timing
-from .trial import TrialResult, build_model, make_controller, run_trial, start_configuration
+from .trial import (
+    TrialResult,
+    build_model,
+    make_controller,
+    run_trial,
+    start_configuration,
+    trial_steps,
+)
 
 Progress = Callable[[str], None]
 
@@ -71,11 +84,17 @@ def run_experiment(
     arm = PandaArm(build_model(scene))
     draws = draw_trials(scene, trials, seed)
     starts = [start_configuration(arm, scene, draw.start) for draw in draws]
+    world = None  # obstacles on paths: played on mocap bodies, tracked from MuJoCo
+    if has_moving_obstacles(scene):
+        world = MovingWorld(scene, arm, seed)
     results: list[TrialResult] = []
     for condition in scene.conditions:
-        controller = make_controller(scene, condition)
+        sets = {} if world is None else world.controller_sets()
+        controller = make_controller(scene, condition, **sets)
         for draw, q_start in zip(draws, starts, strict=True):
-            result = run_trial(scene, arm, controller, condition, draw, q_start)
+            if world is not None:
+                world.start(draw.index, scene.timestep * np.arange(trial_steps(scene)))
+            result = run_trial(scene, arm, controller, condition, draw, q_start, world)
             results.append(result)
             if progress is not None:
                 progress(_progress_line(result, trials))

@@ -54,6 +54,8 @@ class TrialLog(NamedTuple):
         contact_power: ``qdot . qfrc_constraint`` (contacts, joint limits) (T,) [W].
         energy: ``KE + PE`` at each step (T + 1,) [J] (the last after the final step).
         body_weight: ``w_i`` of the body spheres (T, S) (S = 0 without body terms).
+        mocap_pos: Positions of the scene's mocap bodies (T, M, 3) [m] (obstacles that
+            move on a path; ``None`` in a scene without them), for rendering.
     """
 
     time: np.ndarray
@@ -75,6 +77,7 @@ class TrialLog(NamedTuple):
     contact_power: np.ndarray
     energy: np.ndarray
     body_weight: np.ndarray
+    mocap_pos: np.ndarray | None = None
 
 
 class TrialMetrics(NamedTuple):

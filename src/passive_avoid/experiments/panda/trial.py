@@ -1,6 +1,8 @@
 """One closed-loop trial of the robot experiment at 500 Hz.
 
-Per 2 ms step: ``mj_step1`` (state, contacts, bias at time t), the torque law of
+Per 2 ms step: obstacles that move on a path placed at time t (mocap bodies, by the trial's
+``world``, which also refreshes the controllers' tracked obstacle sets from MuJoCo after
+the next call), ``mj_step1`` (state, contacts, bias at time t), the torque law of
 :class:`~passive_avoid.robots.panda.TaskSpaceController` (or, for a whole-arm condition,
 :class:`~passive_avoid.robots.panda.WholeArmController`), the push (if active),
 ``mj_step2``. Everything the metrics and the figures need is logged (the closest robot
@@ -67,7 +69,8 @@ def build_model(scene: PandaScene) -> Any:
     """The scene's MuJoCo model: the Panda of ``[robot]`` and every obstacle: a shape table
     as a body of its own (on a support), an ``mjcf`` table as its file's world body
     attached to the scene (every body, geom and asset of the file, names prefixed), its
-    obstacle geoms renamed ``obstacle_<index>``."""
+    obstacle geoms renamed ``obstacle_<index>``. An obstacle with a ``motion`` is a mocap
+    body (no support) at its pose at t = 0, moved along its path by the trial's ``world``."""
     import mujoco
 
     spec = panda_spec(**scene.robot)
@@ -76,7 +79,11 @@ def build_model(scene: PandaScene) -> Any:
     for number, table in enumerate(scene.obstacles):
         if table.data.get("type") != "mjcf":
             obstacle = build_obstacles([table], scene.dimension)[0]
-            add_obstacle(spec, obstacle, OBSTACLE_NAME.format(index), support=True)
+            name = OBSTACLE_NAME.format(index)
+            moving = obstacle.motion is not None
+            add_obstacle(spec, obstacle, name, support=not moving)
+            if moving:
+                spec.body(name).mocap = True
             index += 1
             continue
         names = mjcf_obstacles(table, scene.dimension)._mujoco.names
@@ -90,11 +97,16 @@ def build_model(scene: PandaScene) -> Any:
 
 
 def make_controller(
-    scene: PandaScene, condition: Condition
+    scene: PandaScene,
+    condition: Condition,
+    obstacles: Any = None,
+    body_obstacles: Any = None,
 ) -> TaskSpaceController | WholeArmController:
     """The torque law with the condition's damping controller and the scene's gains; for a
-    whole-arm condition wrapped with the body spheres of ``[whole_arm]``."""
-    obstacles = scene.build_obstacles()
+    whole-arm condition wrapped with the body spheres of ``[whole_arm]``. ``obstacles`` and
+    ``body_obstacles`` replace the scene's (fresh) sets, e.g. by sets tracked from MuJoCo
+    (:meth:`~passive_avoid.obstacles.ObstacleSet.from_mujoco`)."""
+    obstacles = scene.build_obstacles() if obstacles is None else obstacles
     damping = scene.controller(condition.controller).build(obstacles)
     damping.strict = False  # the scan of the first call suffices in this closed loop
     field = scene.dynamics.build(obstacles)
@@ -102,7 +114,8 @@ def make_controller(
     if not condition.whole_arm:
         return task
     spec = scene.whole_arm
-    body = scene.controller(spec.controller).build(scene.body_obstacles())
+    body_obstacles = scene.body_obstacles() if body_obstacles is None else body_obstacles
+    body = scene.controller(spec.controller).build(body_obstacles)
     return WholeArmController(
         task,
         body,
@@ -130,6 +143,11 @@ def _push_direction(scene: PandaScene, arm: PandaArm, push, body: int, tcp: np.n
     return push.direction(com, com - normal)
 
 
+def trial_steps(scene: PandaScene) -> int:
+    """Control steps of one trial: the scene's duration over its time step."""
+    return round(scene.experiment.duration / scene.timestep)
+
+
 def run_trial(
     scene: PandaScene,
     arm: PandaArm,
@@ -137,10 +155,19 @@ def run_trial(
     condition: Condition,
     draw: TrialDraw,
     q_start: np.ndarray,
+    world: Any = None,
 ) -> TrialResult:
-    """Simulate one trial from rest at ``q_start`` for the scene's duration."""
+    """Simulate one trial from rest at ``q_start`` for the scene's duration.
+
+    ``world``: the scene's obstacles that move on paths (a
+    :class:`~passive_avoid.experiments.moving.world.MovingWorld`, prepared for the trial
+    with ``start``): before each step it places them at time t (``move(data)``), after
+    ``mj_step1`` it refreshes the tracked obstacle sets the controller reads
+    (``observe(data)``, counted in the torque law's time), and it gives the TCP's distances
+    to the obstacle cores where they were (``distances(positions)``); the log records the
+    mocap positions."""
     dt = scene.timestep
-    steps = round(scene.experiment.duration / dt)
+    steps = trial_steps(scene)
     push = draw.push
     pushed = condition.pushed and push.magnitude > 0
     cores = scene.build_obstacles(without_margin=True)
@@ -168,6 +195,7 @@ def run_trial(
     powers = np.zeros((4, steps))  # damping, motor, push, contact
     energy = np.empty(steps + 1)
     body_weight = np.zeros((steps, spheres), dtype=np.float32)
+    mocap = np.empty((steps, arm.model.nmocap, 3)) if world is not None else None
     limits = arm.torque_limits
     direction = np.zeros(3)
     deepest = 0.0
@@ -177,9 +205,13 @@ def run_trial(
     arm.reset(q_start)
     started = time.perf_counter()
     for k in range(steps):
+        if world is not None:
+            world.move(data)
         arm.forward()
         t = data.time
         tic = time.perf_counter()
+        if world is not None:
+            world.observe(data)
         command = controller.command(arm)
         controller_time += time.perf_counter() - tic
         applied = arm.apply_torque(command.torque)
@@ -222,6 +254,8 @@ def run_trial(
         force[k] = command.force
         qpos[k] = data.qpos[arm.qpos_index]
         qvel[k] = data.qvel[arm.dof_index]
+        if world is not None:
+            mocap[k] = data.mocap_pos
     arm.forward()
     energy[steps] = data.energy[0] + data.energy[1]
     wall = time.perf_counter() - started
@@ -232,7 +266,9 @@ def run_trial(
         desired_velocity=desired,
         force=force,
         push_force=push_force,
-        box_distance=cores.distance(position)[:, measured].min(axis=1),
+        box_distance=(cores.distance(position) if world is None else world.distances(position))[
+            :, measured
+        ].min(axis=1),
         qpos=qpos,
         qvel=qvel,
         torque_saturated=saturated,
@@ -245,6 +281,7 @@ def run_trial(
         contact_power=powers[3],
         energy=energy,
         body_weight=body_weight,
+        mocap_pos=mocap,
     )
     metrics = trial_metrics(
         log,

@@ -72,6 +72,8 @@ def _panel(renderer, arm: PandaArm, trial: TrialResult, k: int, tint, option, ca
     rgba = model.geom_rgba
     rgba[arm.robot_geoms, :3] = 0.45 + 0.55 * np.asarray(tint)
     data.qpos[arm.qpos_index] = trial.log.qpos[k]
+    if trial.log.mocap_pos is not None:  # obstacles on paths, where they were
+        data.mocap_pos[:] = trial.log.mocap_pos[k]
     mujoco.mj_forward(model, data)
     renderer.update_scene(data, camera=camera, scene_option=option)
     push = trial.log.push_force[k]

@@ -33,15 +33,22 @@ BUILTIN_SCENES = (
 PANDA_SCENE = "panda"
 #: Whole-arm avoidance on the Panda: a link, not the TCP, is at risk (beyond the paper).
 PANDA_WHOLE_ARM_SCENE = "panda_whole_arm"
+#: A person's forearm reaches into the Panda's path (beyond the paper).
+PANDA_MOVING_SCENE = "panda_moving"
 #: The Panda experiments of ``passive-avoid panda --experiment NAME``: their scenes.
-PANDA_EXPERIMENTS = {"paper": PANDA_SCENE, "whole-arm": PANDA_WHOLE_ARM_SCENE}
+PANDA_EXPERIMENTS = {
+    "paper": PANDA_SCENE,
+    "whole-arm": PANDA_WHOLE_ARM_SCENE,
+    "moving": PANDA_MOVING_SCENE,
+}
 #: Point-mass scenes of the studies beyond the paper (``docs/moving_obstacles.md``).
 BEYOND_SCENES = ("moving_obstacles",)
 
 
 def builtin_scene_path(name: str) -> Path:
     """Path of a built-in scene file."""
-    names = (*BUILTIN_SCENES, PANDA_SCENE, PANDA_WHOLE_ARM_SCENE, *BEYOND_SCENES)
+    names = (*BUILTIN_SCENES, PANDA_SCENE, PANDA_WHOLE_ARM_SCENE, PANDA_MOVING_SCENE,
+             *BEYOND_SCENES)  # fmt: skip
     if name not in names:
         raise SceneError(f"scene: unknown built-in scene {name!r}; choose from {', '.join(names)}")
     return Path(str(resources.files(__name__).joinpath(f"{name}.toml")))
@@ -126,7 +133,8 @@ def load_scene(name_or_path: str | os.PathLike[str]) -> Scene | PandaScene:
             f"{type(name_or_path).__name__}"
         )
     text = str(name_or_path)
-    builtin = (*BUILTIN_SCENES, PANDA_SCENE, PANDA_WHOLE_ARM_SCENE, *BEYOND_SCENES)
+    builtin = (*BUILTIN_SCENES, PANDA_SCENE, PANDA_WHOLE_ARM_SCENE, PANDA_MOVING_SCENE,
+               *BEYOND_SCENES)  # fmt: skip
     path = builtin_scene_path(text) if text in builtin else Path(text)
     try:
         content = path.read_text(encoding="utf-8")
@@ -141,6 +149,7 @@ __all__ = [
     "BEYOND_SCENES",
     "BUILTIN_SCENES",
     "PANDA_EXPERIMENTS",
+    "PANDA_MOVING_SCENE",
     "PANDA_SCENE",
     "PANDA_WHOLE_ARM_SCENE",
     "DisturbanceSpec",
