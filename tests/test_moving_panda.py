@@ -16,6 +16,7 @@ pytestmark = pytest.mark.skipif(not simulation_available(), reason="needs the [s
 if simulation_available():
     import mujoco
 
+    from passive_avoid.exceptions import InvalidParameterError
     from passive_avoid.experiments import cli
     from passive_avoid.experiments.moving.panda import (
         moving_panda_claims,
@@ -120,10 +121,17 @@ def test_a_trial_logs_the_forearm_and_the_tcp_distance_to_where_it_was(short):
     assert whole.log.body_weight.max() > 0.1
 
 
-def test_run_moving_panda_writes_its_outputs(short, tmp_path):
-    output = run_moving_panda(short, speeds=(2.0, 0.5), trials=2, seed=1, out_dir=tmp_path,
-                              progress=None)  # fmt: skip
-    assert [r.speed for r in output.runs] == [0.5, 2.0]
+@pytest.fixture(scope="module")
+def two_speeds(short, tmp_path_factory):
+    """The study at two speeds, two trials, in one process (with its outputs)."""
+    out = tmp_path_factory.mktemp("moving_panda")
+    return out, run_moving_panda(short, speeds=(2.0, 0.5), trials=2, seed=1, out_dir=out,
+                                 progress=None)  # fmt: skip
+
+
+def test_run_moving_panda_writes_its_outputs(two_speeds):
+    tmp_path, output = two_speeds
+    assert [r.speed for r in output.runs] == [0.5, 2.0] and output.workers == 1
     section = moving_panda_claims(output)
     assert section.origin == BEYOND and len(section.claims) == 8
     report = (tmp_path / "report.md").read_text()
@@ -134,6 +142,21 @@ def test_run_moving_panda_writes_its_outputs(short, tmp_path):
     assert summary["claim_sections"]["panda_moving"]["origin"] == BEYOND
     for name in ("panda_moving_distance.png", "panda_moving_speeds.svg", "panda_table_2.md"):
         assert (tmp_path / name).is_file()
+
+
+def test_worker_processes_do_not_change_the_results(short, two_speeds):
+    _, serial = two_speeds
+    lines = []
+    parallel = run_moving_panda(short, speeds=(0.5, 2.0), trials=2, seed=1, progress=lines.append,
+                                workers=2)  # fmt: skip
+    assert parallel.workers == 2 and len(lines) == 2 and lines[0].startswith("0.5 m/s: ")
+    for a, b in zip(serial.runs, parallel.runs, strict=True):
+        assert a.speed == b.speed
+        for s, p in zip(a.results.trials, b.results.trials, strict=True):
+            np.testing.assert_equal(tuple(s.metrics), tuple(p.metrics))  # NaN == NaN
+            np.testing.assert_array_equal(s.log.geom_distance, p.log.geom_distance)
+    with pytest.raises(InvalidParameterError, match="workers"):
+        run_moving_panda(short, speeds=(0.5,), trials=1, progress=None, workers=0)
 
 
 def test_cli_errors_are_one_line(capsys, tmp_path):

@@ -246,6 +246,8 @@ def _panda(args: argparse.Namespace) -> int:
         raise InvalidParameterError(f"--video: expected a .mp4 path, got {args.video}")
     if args.rerun is not None and args.experiment == "moving":
         raise InvalidParameterError("--rerun: not available for --experiment moving")
+    if args.workers is not None and args.experiment != "moving":
+        raise InvalidParameterError("--workers: only for --experiment moving")
     if args.rerun is not None and args.rerun.suffix.lower() != ".rrd":
         raise InvalidParameterError(f"--rerun: expected a .rrd path, got {args.rerun}")
     if args.rerun is not None:
@@ -309,6 +311,7 @@ def _panda_moving(args: argparse.Namespace, scene: Any) -> int:
         output = run_moving_panda(
             scene, trials=args.trials, seed=args.seed, out_dir=out,
             progress=None if args.quiet else print, video=args.video, command=_command_line(),
+            workers=args.workers,
         )  # fmt: skip
     print()
     print(text_summary(output))
@@ -518,6 +521,11 @@ def build_parser() -> argparse.ArgumentParser:
         "--rerun", type=Path, default=None, metavar="PATH.rrd",
         help="also write a 3-D recording for the rerun viewer (needs [viz]; relative paths "
         "go into --out)",
+    )  # fmt: skip
+    panda.add_argument(
+        "--workers", type=_count(1), default=None, metavar="N",
+        help="--experiment moving: processes running the speeds side by side (default: one "
+        "per core, at most 3; the results do not depend on it)",
     )  # fmt: skip
     panda.add_argument("--quiet", action="store_true", help="no per-trial progress lines")
     panda.set_defaults(handler=_panda)

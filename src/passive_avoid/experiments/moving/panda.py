@@ -15,8 +15,11 @@ records, two figures and, optionally, the MP4 of the fastest reach.
 
 from __future__ import annotations
 
+import multiprocessing
+import os
 import time
 from collections.abc import Callable, Sequence
+from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 from typing import Any, NamedTuple
 
@@ -60,6 +63,7 @@ class MovingPandaResults(NamedTuple):
         seed: Seed of the randomisation.
         elapsed: Wall time [s].
         files: Written outputs by kind.
+        workers: Processes that ran the speeds.
     """
 
     scene: PandaScene
@@ -68,6 +72,7 @@ class MovingPandaResults(NamedTuple):
     seed: int
     elapsed: float
     files: dict[str, Path]
+    workers: int = 1
 
 
 def _moving_tables(scene: PandaScene) -> list[int]:
@@ -112,6 +117,7 @@ def run_moving_panda(
     *,
     video: Path | str | None = None,
     command: str = "",
+    workers: int | None = 1,
 ) -> MovingPandaResults:
     """Run the study (module docstring) and, given ``out_dir``, write its outputs.
 
@@ -120,29 +126,55 @@ def run_moving_panda(
         speeds: Speeds of the reach [m/s].
         trials, seed: Default the scene file's.
         out_dir: Folder of the outputs (none if ``None``).
-        progress: Called with one line per trial.
+        progress: Called with one line per trial (one line per speed with ``workers > 1``).
         video: Also render the MP4 of the first trial of each condition at the fastest
             speed (a relative path is taken inside ``out_dir``).
         command: The command line, for the report.
+        workers: Processes that run the speeds side by side (``None``: one per core, at
+            most one per speed). Every trial is seeded by its index alone, so the results
+            do not depend on it.
     """
-    from ..panda.experiment import run_experiment
-
     started = time.perf_counter()
     scene = load_scene(PANDA_MOVING_SCENE) if scene is None else scene
     trials = scene.experiment.trials if trials is None else int(trials)
     seed = scene.experiment.seed if seed is None else int(seed)
-    runs = []
-    for speed in sorted(float(s) for s in speeds):
-        variant = reach_at_speed(scene, speed)
-        lines = None if progress is None else (lambda line, v=speed: progress(f"{v:g} m/s {line}"))
-        results = run_experiment(trials=trials, seed=seed, progress=lines, scene=variant)
-        runs.append(SpeedRun(speed, results))
+    ordered = sorted(float(s) for s in speeds)
+    if workers is None:
+        workers = os.cpu_count() or 1
+    if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
+        raise InvalidParameterError(f"workers: expected a positive integer, got {workers!r}")
+    workers = min(workers, len(ordered))
+    variants = [reach_at_speed(scene, speed) for speed in ordered]
+    if workers == 1:
+        runs = []
+        for speed, variant in zip(ordered, variants, strict=True):
+            lines = None
+            if progress is not None:
+                lines = lambda line, v=speed: progress(f"{v:g} m/s {line}")  # noqa: E731
+            runs.append(SpeedRun(speed, _run_speed(variant, trials, seed, lines)))
+    else:
+        context = multiprocessing.get_context("spawn")  # MuJoCo and threads: no fork
+        with ProcessPoolExecutor(max_workers=workers, mp_context=context) as pool:
+            futures = [pool.submit(_run_speed, v, trials, seed, None) for v in variants]
+            runs = []
+            for speed, future in zip(ordered, futures, strict=True):
+                runs.append(SpeedRun(speed, future.result()))
+                if progress is not None:
+                    progress(f"{speed:g} m/s: {trials} trials per condition done "
+                             f"({time.perf_counter() - started:.0f} s)")  # fmt: skip
     output = MovingPandaResults(
-        scene, tuple(runs), trials, seed, time.perf_counter() - started, {}
+        scene, tuple(runs), trials, seed, time.perf_counter() - started, {}, workers
     )
     if out_dir is not None:
         output.files.update(write_moving_panda(output, Path(out_dir), command, video, progress))
     return output
+
+
+def _run_speed(variant: PandaScene, trials: int, seed: int, progress: Progress | None) -> Any:
+    """The scene's conditions at one speed (a worker process's task)."""
+    from ..panda.experiment import run_experiment
+
+    return run_experiment(trials=trials, seed=seed, progress=progress, scene=variant)
 
 
 # -- claims ----------------------------------------------------------------------------
@@ -389,11 +421,15 @@ def write_moving_panda(
     per_step = 1e6 * sum(t.controller_time for t in timing) / max(steps, 1)
     lines += [
         "",
-        f"Wall time {output.elapsed:.1f} s; simulation loops {loops:.1f} s for "
+        f"Wall time {output.elapsed:.1f} s with {output.workers} worker process(es); "
+        f"simulation loops {loops:.1f} s (summed over the workers) for "
         f"{simulated:.0f} s simulated ({simulated / max(loops, 1e-9):.1f}x real time); torque "
         f"law and tracking {per_step:.0f} us per step.",
     ]
-    size = f"seed {output.seed}; {output.trials} trials per condition and speed"
+    size = (
+        f"seed {output.seed}; {output.trials} trials per condition and speed; "
+        f"{output.workers} worker process(es)"
+    )
     report = Report(
         title=scene.title + " (beyond the paper)",
         provenance=[
