@@ -334,10 +334,11 @@ def distance_figure(output: MovingPandaResults, out: Path) -> list[Path]:
         ax.set_title(f"reach at {run.speed:g} m/s")
         ax.set_xlabel("time [s]")
     axes[0, 0].set_ylabel("closest distance of any robot geom\nto the forearm [mm] (up to 250)")
-    axes[0, -1].legend(fontsize=7, loc="lower right", frameon=False)
+    handles, labels = axes[0, -1].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="lower center", ncol=len(labels), fontsize=7, frameon=False)
     fig.suptitle(f"A person's forearm reaches into the path ({output.trials} trials per "
                  "condition and speed; mean, band: ± 1 std)", fontsize=9)  # fmt: skip
-    fig.tight_layout()
+    fig.tight_layout(rect=(0.0, 0.07, 1.0, 1.0))
     return save_figure(fig, out, "panda_moving_distance")
 
 
