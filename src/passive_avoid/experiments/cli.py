@@ -1,6 +1,7 @@
 """Command-line interface: ``passive-avoid <command>``.
 
-* ``reproduce``: every built-in experiment of the paper, report + figures + data;
+* ``reproduce``: every built-in experiment of the paper, report + figures + data, and the
+  studies beyond the paper (moving obstacles), each in its own section;
 * ``run SCENE``: one scene file (point-mass or Panda), same outputs;
 * ``panda``: the Franka Panda experiments in MuJoCo (needs ``[sim]``): ``--experiment
   paper`` (the paper's) or ``whole-arm`` (a link at risk, beyond the paper);
@@ -93,10 +94,12 @@ def _run_scenes(
     *,
     reproduction: bool = False,
     whole_arm: Any = None,
+    moving: bool = False,
 ) -> int:
     """Run point-mass scenes (and the Panda scene ``robot``, and the whole-arm Panda scene
     ``whole_arm``) into ``args.out``: figures, data, the paper's claims where they apply,
-    the sensitivity re-runs, the claims beyond the paper, the report."""
+    the sensitivity re-runs, the claims beyond the paper, the report; ``moving``: also the
+    moving-obstacle study (beyond the paper, its own section)."""
     from . import run_scene, total_steps
     from .claims import has_claims
     from .point_mass import figures
@@ -143,6 +146,21 @@ def _run_scenes(
                 whole_arm, out, args.seed, _stderr_line
             )
             beyond, extra_sections = [claim_section], [part]
+        study = None
+        if moving:
+            from .moving import run_moving_study
+            from .moving import total_steps as moving_steps
+            from .moving.report import add_to_report, study_report
+            from .moving.study import load_study_scene
+
+            moving_scene = load_study_scene()
+            with _progress_bar(moving_steps(moving_scene), moving_scene.name) as bar:
+                moving_result = run_moving_study(
+                    moving_scene, epochs=args.epochs, seed=args.seed, progress=bar.update
+                )
+            study = study_report(moving_result, out)
+            beyond.append(study.claims)
+            extra_sections.append(study.section)
         write_data(results, out)
         elapsed = time.perf_counter() - started
         report = build_report(
@@ -162,6 +180,9 @@ def _run_scenes(
             reproduction=reproduction,
         )
         report.record.update(extra_record)
+        if study is not None:
+            alone = not scenes and robot is None and whole_arm is None
+            report = add_to_report(report, study, alone=alone)
         path = write_report(report, out)
     claims = [c for s in report.claims for c in s.claims]
     if not claims:
@@ -181,10 +202,11 @@ def _run_scenes(
 
 def _reproduce(args: argparse.Namespace) -> int:
     from ..robots.panda import simulation_available
+    from .moving import MOVING_SCENE
     from .scenes import BUILTIN_SCENES, PANDA_SCENE, PANDA_WHOLE_ARM_SCENE, load_scene
 
     panda_scenes = (PANDA_SCENE, PANDA_WHOLE_ARM_SCENE)
-    choices = [*BUILTIN_SCENES, *panda_scenes]
+    choices = [*BUILTIN_SCENES, *panda_scenes, MOVING_SCENE]
     names = list(BUILTIN_SCENES)
     if args.only:
         unknown = sorted(set(args.only) - set(choices))
@@ -201,9 +223,9 @@ def _reproduce(args: argparse.Namespace) -> int:
     whole_arm = None  # beyond the paper; needs the simulator (the Panda section says so)
     if (not args.only or PANDA_WHOLE_ARM_SCENE in args.only) and simulation_available():
         whole_arm = load_scene(PANDA_WHOLE_ARM_SCENE)
-    return _run_scenes(
-        [load_scene(n) for n in names], args, robot, reproduction=True, whole_arm=whole_arm
-    )
+    moving = not args.only or MOVING_SCENE in args.only
+    scenes = [load_scene(n) for n in names]
+    return _run_scenes(scenes, args, robot, reproduction=True, whole_arm=whole_arm, moving=moving)
 
 
 def _run(args: argparse.Namespace) -> int:
@@ -222,6 +244,10 @@ def _panda(args: argparse.Namespace) -> int:
         raise InvalidParameterError(f"panda: MuJoCo or example-robot-data missing: {INSTALL_HINT}")
     if args.video is not None and args.video.suffix.lower() != ".mp4":
         raise InvalidParameterError(f"--video: expected a .mp4 path, got {args.video}")
+    if args.rerun is not None and args.experiment == "moving":
+        raise InvalidParameterError("--rerun: not available for --experiment moving")
+    if args.workers is not None and args.experiment != "moving":
+        raise InvalidParameterError("--workers: only for --experiment moving")
     if args.rerun is not None and args.rerun.suffix.lower() != ".rrd":
         raise InvalidParameterError(f"--rerun: expected a .rrd path, got {args.rerun}")
     if args.rerun is not None:
@@ -250,6 +276,8 @@ def _panda(args: argparse.Namespace) -> int:
         raise InvalidParameterError(
             f"--scene: {args.scene} is not a Panda scene ([experiment] kind = 'panda')"
         )
+    if experiment == "moving" and args.scene is None:
+        return _panda_moving(args, scene)
     with staged_directory(args.out) as out:
         video = None
         if args.video is not None:
@@ -269,6 +297,25 @@ def _panda(args: argparse.Namespace) -> int:
     print()
     print(text_table(results))
     for kind, path in results.files.items():
+        final = args.out / Path(path).relative_to(out) if Path(path).is_relative_to(out) else path
+        print(f"  {kind:<15} {final}")
+    return 0
+
+
+def _panda_moving(args: argparse.Namespace, scene: Any) -> int:
+    """``panda --experiment moving``: the forearm's reach at three speeds."""
+    from .moving.panda import run_moving_panda, text_summary
+    from .reporting.outputs import staged_directory
+
+    with staged_directory(args.out) as out:
+        output = run_moving_panda(
+            scene, trials=args.trials, seed=args.seed, out_dir=out,
+            progress=None if args.quiet else print, video=args.video, command=_command_line(),
+            workers=args.workers,
+        )  # fmt: skip
+    print()
+    print(text_summary(output))
+    for kind, path in output.files.items():
         final = args.out / Path(path).relative_to(out) if Path(path).is_relative_to(out) else path
         print(f"  {kind:<15} {final}")
     return 0
@@ -421,7 +468,8 @@ def build_parser() -> argparse.ArgumentParser:
         "--only",
         nargs="+",
         metavar="NAME",
-        help="run only these experiments (scene names, 'panda' or 'panda_whole_arm')",
+        help="run only these experiments (scene names, 'panda', 'panda_whole_arm' or "
+        "'moving_obstacles')",
     )
     reproduce.set_defaults(handler=_reproduce)
 
@@ -446,7 +494,8 @@ def build_parser() -> argparse.ArgumentParser:
     )
     panda.add_argument(
         "--experiment", default=None, metavar="NAME",
-        help="paper (default) or whole-arm",
+        help="paper (default), whole-arm or moving (a person's forearm reaches in at 0.5, "
+        "1 and 2 m/s)",
     )  # fmt: skip
     panda.add_argument(
         "--trials", type=_count(1), default=None, metavar="N",
@@ -472,6 +521,11 @@ def build_parser() -> argparse.ArgumentParser:
         "--rerun", type=Path, default=None, metavar="PATH.rrd",
         help="also write a 3-D recording for the rerun viewer (needs [viz]; relative paths "
         "go into --out)",
+    )  # fmt: skip
+    panda.add_argument(
+        "--workers", type=_count(1), default=None, metavar="N",
+        help="--experiment moving: processes running the speeds side by side (default: one "
+        "per core, at most 3; the results do not depend on it)",
     )  # fmt: skip
     panda.add_argument("--quiet", action="store_true", help="no per-trial progress lines")
     panda.set_defaults(handler=_panda)
