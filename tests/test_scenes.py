@@ -179,7 +179,10 @@ def test_with_values_sets_key_paths_and_validates_them():
     aware = changed.controller("obstacle_aware").build(changed.build_obstacles())
     assert aware.gamma_critical == 2.0 and changed.plant.integrator == "trapezoid"
     assert scene.plant.integrator == "euler"  # the original is unchanged
+    both = with_values(scene, {"controllers.*.s_follow": 30.0})
+    assert [c.build(both.build_obstacles()).s_follow for c in both.controllers] == [30.0, 30.0]
     for bad, message in [
+        ({"controllers.*.gamma_critical": 2.0}, r"'controllers.baseline.gamma_critical' is not"),
         ({"plant.nope": 1}, r"'plant.nope' is not a parameter"),
         ({"plantx.dt": 1}, r"'plantx.dt': the scene has no 'plantx'"),
         ({"obstacles[5].margin": 0.1}, r"the scene has no '5'"),

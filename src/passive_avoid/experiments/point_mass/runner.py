@@ -211,7 +211,18 @@ def _disturbance(scene: Scene, seed: int, progress: Progress | None) -> SceneRes
     return SceneResult(scene, RunTable(columns), levels, [], trajectories, 1, seed, 0.0)
 
 
-def _noise_sweep(scene: Scene, epochs: int, seed: int, progress: Progress | None) -> SceneResult:
+def noise_sweep_runs(
+    scene: Scene,
+    epochs: int,
+    seed: int,
+    progress: Progress | None = None,
+    *,
+    examples: int = EXAMPLE_RUNS,
+) -> tuple[RunTable, dict[str, Trajectory]]:
+    """The run table of a ``noise_sweep`` scene: every level x epoch of each controller
+    in one batched :func:`~passive_avoid.simulate` call with ``seed`` (all controllers see
+    the same noise), and the trajectories with the states of the first ``examples`` runs
+    at the scene's example level."""
     experiment = scene.experiment
     levels_array = np.array(experiment.levels)
     runs = len(levels_array) * epochs
@@ -221,10 +232,10 @@ def _noise_sweep(scene: Scene, epochs: int, seed: int, progress: Progress | None
     x0 = np.tile(start, (runs, 1))
     v0 = None if scene.start.velocities is None else np.array(scene.start.velocities[0])
     example = int(np.flatnonzero(levels_array == experiment.example_level)[0])
-    keep = example * epochs + np.arange(min(epochs, EXAMPLE_RUNS))
+    keep = example * epochs + np.arange(min(epochs, examples))
     attractor = _attractor(scene)
     noise = {f"{experiment.noise}_noise": level_of_run}
-    tables, summaries, trajectories = [], [], {}
+    tables, trajectories = [], {}
     for spec in scene.controllers:
         result = _simulate(scene, spec, x0, v0, seed, progress, store_states=keep, **noise)
         trajectories[spec.name] = result
@@ -246,19 +257,24 @@ def _noise_sweep(scene: Scene, epochs: int, seed: int, progress: Progress | None
                 }
             )
         )
-        for index, level in enumerate(levels_array):
-            rows = slice(index * epochs, (index + 1) * epochs)
+    return RunTable.concat(tables), trajectories
+
+
+def _noise_sweep(scene: Scene, epochs: int, seed: int, progress: Progress | None) -> SceneResult:
+    runs, trajectories = noise_sweep_runs(scene, epochs, seed, progress)
+    summaries = []
+    for spec in scene.controllers:
+        for index, level in enumerate(scene.experiment.levels):
+            rows = runs.where(controller=spec.name, level=level)
             summaries.append(
                 _level_summary(
                     spec.name,
                     level,
-                    (metrics.min_distance[rows], metrics.collided[rows], metrics.max_force[rows]),
+                    (runs["min_distance"][rows], runs["collided"][rows], runs["max_force"][rows]),
                     seed + index,
                 )
             )
-    return SceneResult(
-        scene, RunTable.concat(tables), summaries, [], trajectories, epochs, seed, 0.0
-    )
+    return SceneResult(scene, runs, summaries, [], trajectories, epochs, seed, 0.0)
 
 
 def _errors(field, trajectory: Trajectory) -> tuple[np.ndarray, np.ndarray]:

@@ -79,7 +79,8 @@ def with_values(scene: Scene | PandaScene, changes: dict[str, Any]) -> Scene | P
 
     Paths name tables and keys as in the file: ``plant.dt``, ``push.magnitude``,
     ``controllers.obstacle_aware.gamma_critical``, ``obstacles[1].margin``; ``[*]`` sets
-    the key in every table of an array (``obstacles[*].distance``). The tables on the path
+    the key in every table of an array (``obstacles[*].distance``) and ``*`` in every table
+    of a table (``controllers.*.s_follow``: every controller). The tables on the path
     must exist; the last key may be new (the reader then checks that the constructor takes
     it). Raises :class:`SceneError` naming the path.
     """
@@ -104,6 +105,8 @@ def with_values(scene: Scene | PandaScene, changes: dict[str, Any]) -> Scene | P
 def _children(node: Any, step: str, path: str, source: str) -> list[Any]:
     if isinstance(node, list) and step == "*":
         return list(node)
+    if isinstance(node, dict) and step == "*" and node:
+        return list(node.values())
     if isinstance(node, list) and step.isdigit() and int(step) < len(node):
         return [node[int(step)]]
     if isinstance(node, dict) and step in node:
