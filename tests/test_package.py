@@ -9,7 +9,8 @@ import passive_avoid as pa
 def test_importing_the_library_loads_no_experiments_simulator_or_plotting():
     code = (
         "import sys, passive_avoid\n"
-        "heavy = ('matplotlib', 'mujoco', 'tqdm', 'passive_avoid.experiments')\n"
+        "heavy = ('matplotlib', 'mujoco', 'tqdm', 'dask', 'distributed', 'pyarrow',\n"
+        "         'passive_avoid.experiments')\n"
         "print(sorted(m for m in sys.modules if m.split('.')[0] in heavy "
         "or m.startswith('passive_avoid.experiments')))\n"
     )

@@ -5,6 +5,7 @@
 * ``panda``: the paper's Franka Panda experiment in MuJoCo (needs ``[sim]``);
 * ``check-gains``: the discrete-time bound verdict and the paper's recommended gains;
 * ``verify``: the paper's guarantees as executable checks, with a report;
+* ``sweep NAME_OR_FILE``: a parameter sweep on Dask, resumable (needs ``[sweep]``);
 * ``demo``: the qualitative scene, printed (a ten-second smoke test).
 
 Every error a user can cause (a bad argument, a bad scene file, an unwritable ``--out``) is
@@ -255,6 +256,38 @@ def _verify(args: argparse.Namespace) -> int:
     return 0 if not verification.unexpected else 1
 
 
+def _sweep(args: argparse.Namespace) -> int:
+    from .reporting.outputs import check_output_dir
+    from .sweep import load_sweep, require_dask, run_sweep
+
+    require_dask()
+    _require_matplotlib()
+    sweep = load_sweep(args.sweep)
+    out = check_output_dir(args.sweep_out or Path("results/sweeps") / sweep.name)
+    try:
+        run = run_sweep(
+            sweep, out, workers=args.workers, scheduler=args.scheduler, command=_command_line()
+        )
+    except KeyboardInterrupt:
+        print(
+            f"{PROG}: interrupted; finished tasks are kept in {out / 'tasks'}: "
+            "run the same command to resume",
+            file=sys.stderr,
+        )
+        return 130
+    for key, error in run.failed:
+        print(f"  task {key} failed: {error}", file=sys.stderr)
+    summary = (
+        f"{run.tasks} tasks: {run.skipped} from earlier runs, {run.computed} computed, "
+        f"{len(run.failed)} failed, {run.retried} retried, {run.elapsed:.1f} s"
+    )
+    if run.failed:
+        print(f"{summary}; finished tasks are kept: run the same command to retry the others")
+        return 1
+    print(f"wrote {run.files.get('report', run.files['csv'])} ({summary})")
+    return 0
+
+
 def _demo(args: argparse.Namespace) -> int:
     from . import run_scene
     from .scenes import load_scene
@@ -388,6 +421,30 @@ def build_parser() -> argparse.ArgumentParser:
     check.add_argument("--seed", type=_count(0), default=0, help="seed of the sampling")
     check.add_argument("--out", type=Path, default=Path("results/verify"), help="output folder")
     check.set_defaults(handler=_verify)
+
+    sweep = command(
+        "sweep",
+        help="run a parameter sweep on Dask, resumable (needs [sweep])",
+        description="Run a sweep file (or a shipped sweep: quick, gains, panda-push, damping, "
+        "distance-scaling) on a Dask cluster: every finished task is written to DIR/tasks at "
+        "once, and the same command with the same --out computes only the missing tasks. "
+        "Writes DIR/results.parquet|csv, DIR/report.md and DIR/figures/*.png|svg.",
+    )
+    sweep.add_argument("sweep", metavar="NAME_OR_FILE", help="a shipped sweep or a sweep file")
+    where = sweep.add_mutually_exclusive_group()
+    where.add_argument(
+        "--workers", type=_count(1), default=None, metavar="N",
+        help="worker processes of a local Dask cluster (default: one per core)",
+    )  # fmt: skip
+    where.add_argument(
+        "--scheduler", default=None, metavar="tcp://HOST:PORT",
+        help="use a running Dask scheduler instead of a local cluster",
+    )  # fmt: skip
+    sweep.add_argument(
+        "--out", dest="sweep_out", type=Path, default=None, metavar="DIR",
+        help="output folder, resumed if it holds this sweep (default: results/sweeps/NAME)",
+    )  # fmt: skip
+    sweep.set_defaults(handler=_sweep)
 
     demo = command("demo", help="print the qualitative scene for both controllers")
     demo.set_defaults(handler=_demo)
