@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import os
 import sys
+import threading
 import time
 import uuid
 from collections import Counter
@@ -242,8 +243,18 @@ def _compute(
 
     run = uuid.uuid4().hex[:12]
     topic = f"passive-avoid-sweep-{run}"
-    starts: Counter[str] = Counter()
-    client.subscribe_topic(topic, lambda event: starts.update([event[1]["key"]]))
+    starts: Counter[str] = Counter()  # updated by the client's event-loop thread
+    lock = threading.Lock()
+
+    def started(event: tuple) -> None:
+        with lock:
+            starts.update([event[1]["key"]])
+
+    def retried() -> int:
+        with lock:
+            return sum(n - 1 for n in starts.values())
+
+    client.subscribe_topic(topic, started)
     bar = _Bar(total, total - len(todo), store.sweep.name, progress)
     failed: list[tuple[str, str]] = []
     done = 0
@@ -265,8 +276,7 @@ def _compute(
                 store.write(task, result)
                 done += 1
             future.release()
-            retried = sum(max(0, n - 1) for n in starts.values())
-            bar.update(done, len(failed), retried)
+            bar.update(done, len(failed), retried())
     finally:
         bar.close()
         for future in futures:
@@ -275,4 +285,4 @@ def _compute(
             client.unsubscribe_topic(topic)
         except Exception:  # pragma: no cover - the connection is gone
             pass
-    return failed, sum(max(0, n - 1) for n in starts.values())
+    return failed, retried()

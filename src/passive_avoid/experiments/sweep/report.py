@@ -55,23 +55,23 @@ def headline_metrics(sweep: Sweep) -> list[Metric]:
 
 
 def _cells(sweep: Sweep, results: RunTable) -> list[tuple[int, float | None, str, np.ndarray]]:
-    """``(point, level, controller, row indices)`` of every cell, in the rows' order."""
+    """``(point, level, controller, row indices)`` of every cell; the rows are sorted by
+    (point, level, controller, epoch), so a cell is a run of equal keys."""
+    if not len(results):
+        return []
     point = results["point"]
-    level = results["level"] if "level" in results.names else np.full(len(results), np.nan)
+    level = results["level"] if "level" in results.names else np.zeros(len(results))
     controller = results["controller"]
-    cells = []
-    start = 0
-    for end in range(1, len(results) + 1):
-        if (
-            end == len(results)
-            or point[end] != point[start]
-            or not (level[end] == level[start] or np.isnan(level[start]))
-            or controller[end] != controller[start]
-        ):
-            lv = None if np.isnan(level[start]) else float(level[start])
-            cells.append((int(point[start]), lv, str(controller[start]), np.arange(start, end)))
-            start = end
-    return cells
+    change = (point[1:] != point[:-1]) | (level[1:] != level[:-1])
+    change |= controller[1:] != controller[:-1]
+    starts = np.concatenate([[0], np.flatnonzero(change) + 1])
+    ends = np.concatenate([starts[1:], [len(results)]])
+    with_level = "level" in results.names
+    return [
+        (int(point[a]), float(level[a]) if with_level else None, str(controller[a]),
+         np.arange(a, b))
+        for a, b in zip(starts, ends, strict=True)
+    ]  # fmt: skip
 
 
 def _axis_columns(sweep: Sweep, results: RunTable, row: int) -> dict[str, Any]:
@@ -143,6 +143,13 @@ def _dimension(sweep: Sweep, name: str) -> Axis:
     return next(a for a in sweep.dimensions if a.name == name)
 
 
+def _number(value: float, sign: str = "") -> str:
+    """A cell's number: integers above 10, two significant digits below."""
+    if abs(value) >= 9.95:
+        return f"{value:{sign}.0f}"
+    return f"{value:{sign}.2g}"
+
+
 def _tick(value: Any) -> str:
     return f"{value:.3g}" if isinstance(value, float) else str(value)
 
@@ -178,11 +185,14 @@ def _slice_title(where: dict[str, Any]) -> str:
 
 
 def _save(fig: Any, figure_dir: Path, stem: str) -> list[Path]:
-    """PNG and SVG (the layout is computed once, for the PNG)."""
+    """PNG and SVG (the layout is computed once, for the PNG; SVG text stays text)."""
+    import matplotlib
+
     paths = []
     for suffix in ("png", "svg"):
         path = figure_dir / f"{stem}.{suffix}"
-        atomic_write(path, lambda temporary, s=suffix: fig.savefig(temporary, format=s))
+        with matplotlib.rc_context({"svg.fonttype": "none"}):
+            atomic_write(path, lambda temporary, s=suffix: fig.savefig(temporary, format=s))
         fig.set_layout_engine("none")
         paths.append(path)
     return paths
@@ -242,7 +252,7 @@ def heatmap_figures(sweep: Sweep, stats: RunTable, figure_dir: Path) -> dict[str
                     grid, origin="lower", aspect="auto", vmin=low, vmax=high, cmap=cmap
                 )
                 dark = grid < low + 0.5 * (high - low)
-                _annotate(ax, grid, lambda i, j, g=grid: f"{g[i, j]:.2g}", dark)
+                _annotate(ax, grid, lambda i, j, g=grid: _number(g[i, j]), dark)
                 _heatmap_axes(ax, rows_axis, cols_axis)
                 ax.set_title(" | ".join(filter(None, [controller, _slice_title(where)])))
         unit = f" [{metric.unit}]" if metric.unit else ""
@@ -289,7 +299,8 @@ def difference_figures(
             )
 
             def text(i: int, j: int, g=grid, lo=low, hi=high) -> str:
-                return f"{g[i, j]:+.2g}\n[{lo[i, j]:+.2g}, {hi[i, j]:+.2g}]"
+                mean, low_, high_ = (_number(v[i, j], "+") for v in (g, lo, hi))
+                return f"{mean}\n[{low_}, {high_}]"
 
             significant = (low > 0) | (high < 0)
             _annotate(ax, grid, text, np.abs(grid) > 0.6 * bound, significant)
@@ -347,10 +358,8 @@ def line_figures(sweep: Sweep, stats: RunTable, figure_dir: Path) -> dict[str, l
                     lo = stats[f"{metric.key}_low"][pick].astype(float)
                     hi = stats[f"{metric.key}_high"][pick].astype(float)
                     shade = 1.0 - 0.7 * k / max(len(series_values) - 1, 1)
-                    label = " | ".join(filter(None, [controller, _slice_title(value)]))
                     colour = colours[c % len(colours)]
-                    ax.plot(x[have], y, "o-", ms=2.5, lw=1.2, color=colour, alpha=shade,
-                            label=label)  # fmt: skip
+                    ax.plot(x[have], y, "o-", ms=2.5, lw=1.2, color=colour, alpha=shade)
                     ax.fill_between(x[have], lo, hi, color=colour, alpha=0.1 * shade, lw=0)
             if axis.log:
                 ax.set_xscale("log")
@@ -361,9 +370,24 @@ def line_figures(sweep: Sweep, stats: RunTable, figure_dir: Path) -> dict[str, l
             ax.set_ylabel(f"{metric.label}{unit}")
             if where:
                 ax.set_title(_slice_title(where), fontsize=8)
-    handles, labels = axes[0][0].get_legend_handles_labels()
-    fig.legend(handles, labels, loc="outside lower center", fontsize=7,
-               ncols=min(len(labels), max(len(series_values), 2)))  # fmt: skip
+    from matplotlib.lines import Line2D
+
+    handles = [
+        Line2D([], [], color=colours[c % len(colours)], marker="o", ms=3, label=controller)
+        for c, controller in enumerate(sweep.controllers)
+    ]
+    if len(series_values) > 1:
+        handles += [
+            Line2D(
+                [],
+                [],
+                color="black",
+                alpha=1.0 - 0.7 * k / (len(series_values) - 1),
+                label=_slice_title(value),
+            )
+            for k, value in enumerate(series_values)
+        ]
+    fig.legend(handles=handles, loc="outside lower center", fontsize=7, ncols=min(len(handles), 6))
     fig.suptitle(f"{sweep.name}: along {axis.name} (mean, 95 % CI)")
     stem = f"lines_{_stem(axis.name)}"
     written = {stem: _save(fig, figure_dir, stem)}

@@ -1,0 +1,202 @@
+"""Scaling and per-task overhead of ``passive-avoid sweep`` on a local Dask cluster.
+
+Run:  python benchmarks/bench_sweep.py [--quick] [--repeats N]
+
+1. Throughput of 1 vs 2 worker processes on ``panda-push`` (CPU-bound: MuJoCo and the
+   torque law, ~0.5 s per trial), on the sweep's first points (same tasks: 5 trials of
+   both conditions each). Workers are warmed up (imports, compiled kernels, the MuJoCo
+   model) before the clock starts; the time is from the first submission to the last task
+   file written. Target: 2 workers >= 1.7x the throughput of 1.
+2. Per-task overhead on a point-mass task of 1000 agent-runs (velocity-noise scene, one
+   noise level, 500 epochs x 2 controllers), 1 worker: (wall time - compute time inside
+   the tasks) / tasks, i.e. scheduling, serialisation, the client's writing and waiting
+   that does not overlap the computation. Target: < 5 % of the task's compute time. Also
+   the parts: writing one task file, a no-op task's round trip, the task's pickled size.
+
+Prints medians of ``--repeats`` runs and the load average (the machine is shared).
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import pickle
+import platform
+import shutil
+import sys
+import tempfile
+import time
+import tomllib
+from pathlib import Path
+
+import numpy as np
+
+from passive_avoid import __version__
+from passive_avoid.experiments.sweep import builtin_sweep_path, sweep_from_dict, sweep_tasks
+from passive_avoid.experiments.sweep.engine import cores, local_cluster, run_sweep
+from passive_avoid.experiments.sweep.store import TaskStore
+
+
+def _sweep(name: str, changes: dict):
+    path = builtin_sweep_path(name)
+    data = tomllib.loads(path.read_text())
+    for key, value in changes.items():
+        if key.startswith("axes."):
+            index, field = key.split(".")[1:]
+            data["axes"][int(index)] = {**data["axes"][int(index)], field: value}
+        else:
+            data[key] = value
+    return sweep_from_dict(data, str(path), base_dir=path.parent)
+
+
+def _warm(kind: str) -> float:
+    """Import, load the compiled kernels and (Panda) build the model, in a worker."""
+    started = time.perf_counter()
+    from passive_avoid.experiments.scenes import load_scene, with_values
+
+    if kind == "panda":
+        from passive_avoid.experiments.panda.experiment import run_experiment
+
+        scene = with_values(load_scene("panda"), {"experiment.duration": 2.0})
+        run_experiment(trials=1, seed=0, progress=None, scene=scene)
+    else:
+        from passive_avoid.experiments.point_mass.runner import noise_sweep_runs
+
+        noise_sweep_runs(with_values(load_scene("velocity_noise"), {}), 2, 0, examples=0)
+    return time.perf_counter() - started
+
+
+def _timed_run(sweep, workers: int, repeats: int, kind: str) -> tuple[list[float], list, float]:
+    """Wall times of ``repeats`` runs of ``sweep`` on one warm cluster, the task records
+    of the last run and the load average during the runs."""
+    from distributed import Client
+
+    walls, records, loads = [], [], []
+    with local_cluster(workers, dashboard=False) as cluster, Client(cluster) as client:
+        client.run(_warm, kind)
+        for _ in range(repeats):
+            out = Path(tempfile.mkdtemp(prefix="bench-sweep-"))
+            try:
+                started = time.perf_counter()
+                run = run_sweep(sweep, out / "run", client=client, progress=False, report=False)
+                walls.append(time.perf_counter() - started)
+                loads.append(os.getloadavg()[0])
+                store = TaskStore(out / "run", sweep)
+                records = [store.read(t)[1] for t in sweep_tasks(sweep)]
+                assert run.computed == sweep.tasks_count and not run.failed
+            finally:
+                shutil.rmtree(out, ignore_errors=True)
+    return walls, records, float(np.mean(loads))
+
+
+def _noop(x: int) -> int:
+    return x
+
+
+def _overheads(repeats: int) -> list[str]:
+    from distributed import Client
+
+    sweep = _sweep(
+        "quick",
+        {"epochs": 500 * 12, "block": 500, "axes.0.values": [50.0], "axes.1.values": [3.0]},
+    )
+    tasks = sweep_tasks(sweep)
+    walls, records, load = _timed_run(sweep, 1, repeats, "point_mass")
+    compute = np.array([r["elapsed"] for r in records])
+    # per-task overhead: what the run takes beyond the computation, per task
+    per_task = [(w - compute.sum()) / len(tasks) for w in walls]
+    overhead = float(np.median(per_task))
+    task_time = float(np.median(compute))
+    # its parts
+    from passive_avoid.experiments.sweep.tasks import run_task
+
+    result = run_task(tasks[0])
+    out = Path(tempfile.mkdtemp(prefix="bench-sweep-"))
+    try:
+        store = TaskStore(out / "run", sweep).open()
+        writes = []
+        for _ in range(20):
+            started = time.perf_counter()
+            store.write(tasks[0], result)
+            writes.append(time.perf_counter() - started)
+    finally:
+        shutil.rmtree(out, ignore_errors=True)
+    with local_cluster(1, dashboard=False) as cluster, Client(cluster) as client:
+        client.submit(_noop, 0, pure=False).result()
+        trips = []
+        for i in range(50):
+            started = time.perf_counter()
+            client.submit(_noop, i, pure=False).result()
+            trips.append(time.perf_counter() - started)
+    rows = len(result.columns["point"])
+    return [
+        f"point-mass task: {rows} agent-runs (500 epochs x 2 controllers, 400 steps), "
+        f"{len(tasks)} tasks on 1 worker, {repeats} runs, load average {load:.1f}",
+        "",
+        "| quantity | median | target |",
+        "|---|---:|---|",
+        f"| compute per task (inside the worker) | {1e3 * task_time:.1f} ms | - |",
+        f"| overhead per task: (wall - compute) / tasks | {1e3 * overhead:.1f} ms "
+        f"({100 * overhead / task_time:.1f} % of a task) | < 5 % |",
+        f"| ... writing one task file (Parquet, atomic rename) | "
+        f"{1e3 * np.median(writes):.1f} ms | - |",
+        f"| ... round trip of a no-op task (submit -> result) | "
+        f"{1e3 * np.median(trips):.1f} ms | - |",
+        f"| ... pickled task / result | {len(pickle.dumps(tasks[0])) / 1e3:.1f} kB / "
+        f"{len(pickle.dumps(result)) / 1e3:.1f} kB | - |",
+        f"| per-run wall times [s] | {', '.join(f'{w:.2f}' for w in walls)} | - |",
+    ]
+
+
+def _scaling(points: int, repeats: int) -> list[str]:
+    push = [20.0, 40.0, 0.0, 10.0, 30.0, 50.0][: max(1, points // 2)]
+    sweep = _sweep("panda-push", {"axes.0.values": push, "axes.1.values": [2.0, 4.0]})
+    trials = sweep.tasks_count * sweep.block * len(sweep.controllers)
+    lines = [
+        f"panda-push, first {len(sweep.points)} points ({sweep.tasks_count} tasks of "
+        f"{sweep.block} trials x {len(sweep.controllers)} conditions = {trials} trials), "
+        f"{repeats} runs per worker count, warm workers",
+        "",
+        "| workers | wall [s] (median) | runs [s] | trials/s | speed-up | load average |",
+        "|---:|---:|---|---:|---:|---:|",
+    ]
+    base = None
+    for workers in (1, 2):
+        walls, _, load = _timed_run(sweep, workers, repeats, "panda")
+        wall = float(np.median(walls))
+        rate = trials / wall
+        base = base or rate
+        runs = ", ".join(f"{w:.1f}" for w in walls)
+        lines.append(
+            f"| {workers} | {wall:.1f} | {runs} | {rate:.2f} | {rate / base:.2f}x | {load:.1f} |"
+        )
+    lines.append("")
+    lines.append("target: 2 workers >= 1.7x the throughput of 1")
+    return lines
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true", help="fewer points and repeats")
+    parser.add_argument("--repeats", type=int, default=None, help="runs per measurement")
+    args = parser.parse_args()
+    repeats = args.repeats or (1 if args.quick else 3)
+    import dask
+    import distributed
+
+    print(
+        f"passive-avoid {__version__}, Python {platform.python_version()}, dask "
+        f"{dask.__version__}, distributed {distributed.__version__}, {platform.machine()}, "
+        f"{cores()} cores, load average at start {os.getloadavg()[0]:.1f}"
+    )
+    print()
+    for line in _scaling(4 if args.quick else 8, repeats):
+        print(line)
+    print()
+    for line in _overheads(repeats):
+        print(line)
+    sys.stdout.flush()
+
+
+if __name__ == "__main__":
+    main()
