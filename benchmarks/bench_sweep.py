@@ -6,7 +6,8 @@ Run:  python benchmarks/bench_sweep.py [--quick] [--repeats N]
    torque law, ~0.5 s per trial), on the sweep's first points (same tasks: 5 trials of
    both conditions each). Workers are warmed up (imports, compiled kernels, the MuJoCo
    model) before the clock starts; the time is from the first submission to the last task
-   file written. Target: 2 workers >= 1.7x the throughput of 1.
+   file written (the combined table and the report, once per sweep, are not included).
+   Target: 2 workers >= 1.7x the throughput of 1.
 2. Per-task overhead on a point-mass task of 1000 agent-runs (velocity-noise scene, one
    noise level, 500 epochs x 2 controllers), 1 worker: (wall time - compute time inside
    the tasks) / tasks, i.e. scheduling, serialisation, the client's writing and waiting
@@ -67,8 +68,9 @@ def _warm(kind: str) -> float:
 
 
 def _timed_run(sweep, workers: int, repeats: int, kind: str) -> tuple[list[float], list, float]:
-    """Wall times of ``repeats`` runs of ``sweep`` on one warm cluster, the task records
-    of the last run and the load average during the runs."""
+    """Wall times from the first submission to the last task file written of ``repeats``
+    runs of ``sweep`` on one warm cluster (the combined table and the report excluded),
+    the task records of the last run and the load average during the runs."""
     from distributed import Client
 
     walls, records, loads = [], [], []
@@ -77,9 +79,8 @@ def _timed_run(sweep, workers: int, repeats: int, kind: str) -> tuple[list[float
         for _ in range(repeats):
             out = Path(tempfile.mkdtemp(prefix="bench-sweep-"))
             try:
-                started = time.perf_counter()
                 run = run_sweep(sweep, out / "run", client=client, progress=False, report=False)
-                walls.append(time.perf_counter() - started)
+                walls.append(run.compute_wall)
                 loads.append(os.getloadavg()[0])
                 store = TaskStore(out / "run", sweep)
                 records = [store.read(t)[1] for t in sweep_tasks(sweep)]

@@ -340,8 +340,10 @@ def test_a_killed_client_resumes_with_only_the_missing_tasks(tmp_path, cluster, 
 
 
 def test_a_worker_killed_mid_task_has_its_task_retried(tmp_path, cluster):
-    # four tasks of ~0.5 s each: 2 levels x 2 controllers x 500 runs x 400 steps
-    changes = {"epochs = 6": "epochs = 500", "block = 2": "block = 500"}
+    # two tasks (one per worker) of ~1.5 s each: 2 levels x 2 controllers x 1500 runs x
+    # 400 steps; a start event arrives within milliseconds, so the kill lands mid-task
+    changes = {"epochs = 6": "epochs = 1500", "block = 2": "block = 1500"}
+    changes["values = [2.0, 4.0]"] = "values = [2.0]"
     sweep = load_sweep(_sweep_file(tmp_path, steps=400, changes=changes))
     out = tmp_path / "out"
     pids = cluster.run(os.getpid)
@@ -370,7 +372,7 @@ def test_a_worker_killed_mid_task_has_its_task_retried(tmp_path, cluster):
     run = run_sweep(sweep, out, client=cluster, progress=False, report=False)
     killer.join()
     assert killed, "no worker was killed"
-    assert not run.failed and run.computed == 4, run
+    assert not run.failed and run.computed == 2, run
     assert run.retried >= 1, (run, killed)
     ((pid, task),) = killed.values()
     record = read_table(out / "tasks" / f"{task}.parquet")[1]
@@ -379,12 +381,19 @@ def test_a_worker_killed_mid_task_has_its_task_retried(tmp_path, cluster):
     import numba
 
     rows = list(csv.DictReader((out / "results.csv").open()))
-    assert len(rows) == 4 * 2 * 2 * 500
+    assert len(rows) == 2 * 2 * 2 * 1500
+    retried_task = next(t for t in sweep_tasks(sweep) if t.key == task)
     threads = numba.get_num_threads()
     numba.set_num_threads(1)
     try:
-        expected = run_task(sweep_tasks(sweep)[0]).columns["min_distance"]
+        alone = run_task(retried_task).columns
     finally:
         numba.set_num_threads(threads)
-    got = [float(r["min_distance"]) for r in rows if r["point"] == "0"]
-    np.testing.assert_array_equal(np.sort(got), np.sort(expected))
+    keys = zip(alone["level"], alone["controller"], alone["epoch"], strict=True)
+    expected = dict(zip(keys, alone["min_distance"], strict=True))
+    got = {
+        (float(r["level"]), r["controller"], int(r["epoch"])): float(r["min_distance"])
+        for r in rows
+        if r["point"] == str(retried_task.point)
+    }
+    assert got == expected

@@ -44,6 +44,7 @@ class SweepRun(NamedTuple):
         failed: ``(task key, error)`` of the tasks that failed after their retries.
         retried: Task starts beyond the first (worker deaths and retries).
         elapsed: Wall time of this run [s].
+        compute_wall: Of it, from the first submission to the last task written [s].
         workers: Workers of the cluster (0 if none was needed).
         dashboard: Link to the Dask dashboard, or ``None``.
         results: The combined table (``None`` if tasks are missing).
@@ -58,6 +59,7 @@ class SweepRun(NamedTuple):
     failed: list[tuple[str, str]]
     retried: int
     elapsed: float
+    compute_wall: float
     workers: int
     dashboard: str | None
     results: RunTable | None
@@ -76,21 +78,25 @@ def local_cluster(workers: int, *, dashboard: bool = True) -> Any:
     """A :class:`distributed.LocalCluster` of ``workers`` processes, one thread each.
 
     Each worker's compiled kernels use ``cores() // workers`` threads (at least one), so
-    the workers do not oversubscribe the cores; the results do not depend on it.
+    the workers do not oversubscribe the cores; the results do not depend on it. The
+    dashboard listens on port 8787, or on a free port if that one is taken.
     """
     import logging
+    import warnings
 
     from distributed import LocalCluster
 
     threads = max(1, cores() // workers)
-    return LocalCluster(
-        n_workers=workers,
-        threads_per_worker=1,
-        processes=True,
-        dashboard_address=":8787" if dashboard else None,
-        silence_logs=logging.ERROR,
-        env={"NUMBA_NUM_THREADS": str(threads)},
-    )
+    with warnings.catch_warnings():  # port 8787 taken: another port, printed as the link
+        warnings.filterwarnings("ignore", message="Port 8787 is already in use")
+        return LocalCluster(
+            n_workers=workers,
+            threads_per_worker=1,
+            processes=True,
+            dashboard_address=":8787" if dashboard else None,
+            silence_logs=logging.ERROR,
+            env={"NUMBA_NUM_THREADS": str(threads)},
+        )
 
 
 def connect(scheduler: str, timeout: float = 10.0) -> Any:
@@ -181,7 +187,7 @@ def run_sweep(
     finished = {t.key for t in store.finished(tasks)}
     todo = [t for t in tasks if t.key not in finished]
     failed: list[tuple[str, str]] = []
-    retried, used_workers, dashboard = 0, 0, None
+    retried, used_workers, dashboard, compute_wall = 0, 0, None, 0.0
     if todo:
         require_dask()
         owned = []
@@ -204,7 +210,9 @@ def run_sweep(
                 + (f"; dashboard {dashboard}" if dashboard else ""),
                 progress,
             )
+            submitted = time.perf_counter()
             failed, retried = _compute(client, store, todo, len(tasks), retries, progress)
+            compute_wall = time.perf_counter() - submitted
         finally:
             for owner in owned:
                 owner.close()
@@ -231,7 +239,7 @@ def run_sweep(
             )
     return SweepRun(
         sweep, out, len(tasks), len(finished), len(todo) - len(failed), failed, retried,
-        time.perf_counter() - started, used_workers, dashboard, results, files,
+        time.perf_counter() - started, compute_wall, used_workers, dashboard, results, files,
     )  # fmt: skip
 
 

@@ -41,16 +41,18 @@ class Metric(NamedTuple):
 
 
 def headline_metrics(sweep: Sweep) -> list[Metric]:
-    """Collision rate, minimum distance and maximum force, those the sweep keeps."""
-    distance = "closest_distance" if sweep.kind == "panda" else "min_distance"
-    distance_label = (
-        "closest distance to the cube" if sweep.kind == "panda" else "minimum distance"
-    )
+    """Collision rate, minimum distance, maximum force and the final distance to the
+    attractor: those the sweep keeps."""
+    panda = sweep.kind == "panda"
+    distance = "closest_distance" if panda else "min_distance"
+    distance_label = "closest distance to the cube" if panda else "minimum distance"
     candidates = [
         Metric("collision_rate", "collided", "collision rate", ""),
         Metric("min_distance", distance, distance_label, "m"),
         Metric("max_force", "max_force", "maximum control force", "N"),
-    ]
+        Metric("final_distance", "final_error" if panda else "final_distance",
+               "final distance to the attractor", "m"),
+    ]  # fmt: skip
     return [m for m in candidates if m.column in sweep.metrics]
 
 
@@ -421,7 +423,7 @@ def _cell_text(record: dict[str, Any], metric: Metric) -> str:
             f"{record['collisions']}/{record['n']} ({100 * record['collision_rate']:.0f} %, "
             f"{100 * record['collision_rate_low']:.0f}-{100 * record['collision_rate_high']:.0f})"
         )
-    scale = 1000.0 if metric.key == "min_distance" else 1.0  # m -> mm
+    scale = 1000.0 if metric.unit == "m" else 1.0  # m -> mm
     mean, low, high = (record[f"{metric.key}_{p}"] * scale for p in ("mean", "low", "high"))
     return f"{mean:+.1f} [{low:+.1f}, {high:+.1f}]"
 
@@ -509,7 +511,8 @@ def write_report(
             "",
         ]
         names = [a.name for a in sweep.dimensions]
-        units = {"collision_rate": "", "min_distance": " [mm]", "max_force": " [N]"}
+        units = {"collision_rate": "", "min_distance": " [mm]", "max_force": " [N]",
+                 "final_distance": " [mm]"}  # fmt: skip
         header = [*names, "controller", *(m.label + units[m.key] for m in metrics)]
         lines += [table_row(header), "|" + "---|" * len(header)]
         for record in stats.rows():
