@@ -28,7 +28,10 @@ import sys
 import tempfile
 import time
 import tomllib
+from collections.abc import Iterator
+from contextlib import ExitStack, contextmanager
 from pathlib import Path
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -67,27 +70,38 @@ def _warm(kind: str) -> float:
     return time.perf_counter() - started
 
 
-def _timed_run(sweep, workers: int, repeats: int, kind: str) -> tuple[list[float], list, float]:
-    """Wall times from the first submission to the last task file written of ``repeats``
-    runs of ``sweep`` on one warm cluster (the combined table and the report excluded),
-    the task records of the last run and the load average during the runs."""
+class _Run(NamedTuple):
+    wall: float  # first submission -> last task file written [s]
+    compute: float  # sum of the tasks' compute times [s]
+    tasks: int
+    load: float  # 1-minute load average at the end of the run
+
+
+def _run_once(sweep, client) -> _Run:
+    """One run of ``sweep`` into a fresh folder (the combined table and report excluded)."""
+    out = Path(tempfile.mkdtemp(prefix="bench-sweep-"))
+    try:
+        run = run_sweep(sweep, out / "run", client=client, progress=False, report=False)
+        assert run.computed == sweep.tasks_count and not run.failed
+        store = TaskStore(out / "run", sweep)
+        compute = sum(store.read(t)[1]["elapsed"] for t in sweep_tasks(sweep))
+        return _Run(run.compute_wall, compute, sweep.tasks_count, os.getloadavg()[0])
+    finally:
+        shutil.rmtree(out, ignore_errors=True)
+
+
+@contextmanager
+def _clusters(counts: tuple[int, ...], kind: str) -> Iterator[dict[int, Any]]:
+    """Warm local clusters of each worker count, all up at once (idle ones cost no CPU)."""
     from distributed import Client
 
-    walls, records, loads = [], [], []
-    with local_cluster(workers, dashboard=False) as cluster, Client(cluster) as client:
-        client.run(_warm, kind)
-        for _ in range(repeats):
-            out = Path(tempfile.mkdtemp(prefix="bench-sweep-"))
-            try:
-                run = run_sweep(sweep, out / "run", client=client, progress=False, report=False)
-                walls.append(run.compute_wall)
-                loads.append(os.getloadavg()[0])
-                store = TaskStore(out / "run", sweep)
-                records = [store.read(t)[1] for t in sweep_tasks(sweep)]
-                assert run.computed == sweep.tasks_count and not run.failed
-            finally:
-                shutil.rmtree(out, ignore_errors=True)
-    return walls, records, float(np.mean(loads))
+    with ExitStack() as stack:
+        clients = {}
+        for workers in counts:
+            cluster = stack.enter_context(local_cluster(workers, dashboard=False))
+            clients[workers] = stack.enter_context(Client(cluster))
+            clients[workers].run(_warm, kind)
+        yield clients
 
 
 def _noop(x: int) -> int:
@@ -102,12 +116,11 @@ def _overheads(repeats: int) -> list[str]:
         {"epochs": 500 * 12, "block": 500, "axes.0.values": [50.0], "axes.1.values": [3.0]},
     )
     tasks = sweep_tasks(sweep)
-    walls, records, load = _timed_run(sweep, 1, repeats, "point_mass")
-    compute = np.array([r["elapsed"] for r in records])
-    # per-task overhead: what the run takes beyond the computation, per task
-    per_task = [(w - compute.sum()) / len(tasks) for w in walls]
+    with _clusters((1,), "point_mass") as clients:
+        runs = [_run_once(sweep, clients[1]) for _ in range(repeats)]
+    per_task = [(r.wall - r.compute) / r.tasks for r in runs]
+    task_time = float(np.median([r.compute / r.tasks for r in runs]))
     overhead = float(np.median(per_task))
-    task_time = float(np.median(compute))
     # its parts
     from passive_avoid.experiments.sweep.tasks import run_task
 
@@ -130,22 +143,23 @@ def _overheads(repeats: int) -> list[str]:
             client.submit(_noop, i, pure=False).result()
             trips.append(time.perf_counter() - started)
     rows = len(result.columns["point"])
+    loads = ", ".join(f"{r.load:.1f}" for r in runs)
     return [
         f"point-mass task: {rows} agent-runs (500 epochs x 2 controllers, 400 steps), "
-        f"{len(tasks)} tasks on 1 worker, {repeats} runs, load average {load:.1f}",
+        f"{len(tasks)} tasks on 1 worker, {repeats} runs (load average {loads})",
         "",
         "| quantity | median | target |",
         "|---|---:|---|",
         f"| compute per task (inside the worker) | {1e3 * task_time:.1f} ms | - |",
         f"| overhead per task: (wall - compute) / tasks | {1e3 * overhead:.1f} ms "
         f"({100 * overhead / task_time:.1f} % of a task) | < 5 % |",
+        f"| ... per run [ms] | {', '.join(f'{1e3 * o:.1f}' for o in per_task)} | - |",
         f"| ... writing one task file (Parquet, atomic rename) | "
         f"{1e3 * np.median(writes):.1f} ms | - |",
         f"| ... round trip of a no-op task (submit -> result) | "
         f"{1e3 * np.median(trips):.1f} ms | - |",
         f"| ... pickled task / result | {len(pickle.dumps(tasks[0])) / 1e3:.1f} kB / "
         f"{len(pickle.dumps(result)) / 1e3:.1f} kB | - |",
-        f"| per-run wall times [s] | {', '.join(f'{w:.2f}' for w in walls)} | - |",
     ]
 
 
@@ -153,26 +167,35 @@ def _scaling(points: int, repeats: int) -> list[str]:
     push = [20.0, 40.0, 0.0, 10.0, 30.0, 50.0][: max(1, points // 2)]
     sweep = _sweep("panda-push", {"axes.0.values": push, "axes.1.values": [2.0, 4.0]})
     trials = sweep.tasks_count * sweep.block * len(sweep.controllers)
+    runs: dict[int, list[_Run]] = {1: [], 2: []}
+    with _clusters((1, 2), "panda") as clients:
+        for _ in range(repeats):  # alternate, so that both see the same load
+            for workers in (1, 2):
+                runs[workers].append(_run_once(sweep, clients[workers]))
     lines = [
         f"panda-push, first {len(sweep.points)} points ({sweep.tasks_count} tasks of "
         f"{sweep.block} trials x {len(sweep.controllers)} conditions = {trials} trials), "
-        f"{repeats} runs per worker count, warm workers",
+        f"{repeats} runs per worker count, alternating, warm workers",
         "",
-        "| workers | wall [s] (median) | runs [s] | trials/s | speed-up | load average |",
-        "|---:|---:|---|---:|---:|---:|",
+        "| workers | wall [s] (median) | runs [s] | trials/s | speed-up | compute per trial [s] "
+        "| load average after each run |",
+        "|---:|---:|---|---:|---:|---:|---|",
     ]
-    base = None
-    for workers in (1, 2):
-        walls, _, load = _timed_run(sweep, workers, repeats, "panda")
-        wall = float(np.median(walls))
-        rate = trials / wall
-        base = base or rate
-        runs = ", ".join(f"{w:.1f}" for w in walls)
+    base = trials / float(np.median([r.wall for r in runs[1]]))
+    for workers, done in runs.items():
+        wall = float(np.median([r.wall for r in done]))
+        per_trial = float(np.median([r.compute for r in done])) / trials
         lines.append(
-            f"| {workers} | {wall:.1f} | {runs} | {rate:.2f} | {rate / base:.2f}x | {load:.1f} |"
+            f"| {workers} | {wall:.1f} | {', '.join(f'{r.wall:.1f}' for r in done)} | "
+            f"{trials / wall:.2f} | {trials / wall / base:.2f}x | {per_trial:.3f} | "
+            f"{', '.join(f'{r.load:.1f}' for r in done)} |"
         )
+    pairs = [a.wall / b.wall for a, b in zip(runs[1], runs[2], strict=True)]
     lines.append("")
-    lines.append("target: 2 workers >= 1.7x the throughput of 1")
+    lines.append(
+        f"speed-up of each alternating pair: {', '.join(f'{p:.2f}' for p in pairs)}; "
+        "target: 2 workers >= 1.7x the throughput of 1"
+    )
     return lines
 
 

@@ -349,21 +349,16 @@ def test_a_worker_killed_mid_task_has_its_task_retried(tmp_path, cluster):
     pids = cluster.run(os.getpid)
     killed: dict[str, tuple[int, str]] = {}
 
+    earlier = set(cluster.get_events())  # the topics of the earlier tests' runs
+
     def kill_a_worker_running_a_task() -> None:
         deadline = time.monotonic() + 60
         while time.monotonic() < deadline:
-            started = {
-                event[1]["key"]
-                for topic, log in cluster.get_events().items()
-                if topic.startswith("passive-avoid-sweep-")
-                for event in log
-            }
-            running = started - {path.stem for path in out.glob("tasks/*.parquet")}
-            for worker, keys in cluster.processing().items():
-                hit = [task for task in running if any(k.endswith(task) for k in keys)]
-                if hit:
-                    os.kill(pids[worker], signal.SIGKILL)
-                    killed[worker] = (pids[worker], hit[0])
+            for topic, log in cluster.get_events().items():
+                if topic.startswith("passive-avoid-sweep-") and topic not in earlier and log:
+                    started = log[0][1]  # the first task to start, and where it runs
+                    os.kill(pids[started["worker"]], signal.SIGKILL)
+                    killed[started["worker"]] = (pids[started["worker"]], started["key"])
                     return
             time.sleep(0.005)
 

@@ -39,6 +39,7 @@ scenes (``controllers`` then names ``[[conditions]]``).
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import itertools
 import json
@@ -204,7 +205,7 @@ class Sweep:
         level = Axis("level", (), self.levels, f"{noise} noise std [{unit}]", False)
         return (*self.axes, level)
 
-    @property
+    @functools.cached_property
     def points(self) -> list[tuple[Any, ...]]:
         """Axis values of every point (the first axis varies slowest)."""
         return list(itertools.product(*(axis.values for axis in self.axes)))

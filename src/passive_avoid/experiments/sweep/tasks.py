@@ -127,7 +127,8 @@ def run_task(task: Task, topic: str | None = None) -> TaskResult:
         try:
             from distributed import get_worker
 
-            get_worker().log_event(topic, {"key": task.key})
+            worker = get_worker()
+            worker.log_event(topic, {"key": task.key, "worker": worker.address})
         except ValueError:  # not inside a worker
             pass
     started = time.perf_counter()
