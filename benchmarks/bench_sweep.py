@@ -1,6 +1,7 @@
 """Scaling and per-task overhead of ``passive-avoid sweep`` on a local Dask cluster.
 
-Run:  python benchmarks/bench_sweep.py [--quick] [--repeats N]
+Run:  python benchmarks/bench_sweep.py [--quick] [--repeats N] [--points N]
+      [--only scaling|overhead]
 
 1. Throughput of 1 vs 2 worker processes on ``panda-push`` (CPU-bound: MuJoCo and the
    torque law, ~0.5 s per trial), on the sweep's first points (same tasks: 5 trials of
@@ -190,12 +191,20 @@ def _scaling(points: int, repeats: int) -> list[str]:
             f"{trials / wall:.2f} | {trials / wall / base:.2f}x | {per_trial:.3f} | "
             f"{', '.join(f'{r.load:.1f}' for r in done)} |"
         )
-    pairs = [a.wall / b.wall for a, b in zip(runs[1], runs[2], strict=True)]
-    lines.append("")
-    lines.append(
-        f"speed-up of each alternating pair: {', '.join(f'{p:.2f}' for p in pairs)}; "
-        "target: 2 workers >= 1.7x the throughput of 1"
-    )
+    lines += [
+        "",
+        "Each alternating pair (compute per trial shows how much of a core each worker got: "
+        "equal for 1 and 2 workers means two free cores):",
+        "",
+        "| pair | speed-up | compute per trial, 1 / 2 workers [s] | load average after |",
+        "|---:|---:|---|---|",
+    ]
+    for k, (one, two) in enumerate(zip(runs[1], runs[2], strict=True)):
+        lines.append(
+            f"| {k + 1} | {one.wall / two.wall:.2f}x | {one.compute / trials:.3f} / "
+            f"{two.compute / trials:.3f} | {one.load:.1f}, {two.load:.1f} |"
+        )
+    lines += ["", "target: 2 workers >= 1.7x the throughput of 1"]
     return lines
 
 
@@ -203,8 +212,13 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="fewer points and repeats")
     parser.add_argument("--repeats", type=int, default=None, help="runs per measurement")
+    parser.add_argument("--points", type=int, default=None, help="panda-push points (8)")
+    parser.add_argument(
+        "--only", choices=("scaling", "overhead"), default=None, help="one of the two parts"
+    )
     args = parser.parse_args()
     repeats = args.repeats or (1 if args.quick else 3)
+    points = args.points or (4 if args.quick else 8)
     import dask
     import distributed
 
@@ -214,11 +228,13 @@ def main() -> None:
         f"{cores()} cores, load average at start {os.getloadavg()[0]:.1f}"
     )
     print()
-    for line in _scaling(4 if args.quick else 8, repeats):
-        print(line)
-    print()
-    for line in _overheads(repeats):
-        print(line)
+    if args.only != "overhead":
+        for line in _scaling(points, repeats):
+            print(line)
+        print()
+    if args.only != "scaling":
+        for line in _overheads(repeats):
+            print(line)
     sys.stdout.flush()
 
 
