@@ -18,6 +18,7 @@ import threading
 import time
 import uuid
 from collections import Counter
+from contextlib import ExitStack
 from pathlib import Path
 from typing import Any, NamedTuple
 
@@ -190,18 +191,14 @@ def run_sweep(
     retried, used_workers, dashboard, compute_wall = 0, 0, None, 0.0
     if todo:
         require_dask()
-        owned = []
-        if client is None:
-            from distributed import Client
+        with ExitStack() as owned:  # what this call starts, it closes
+            if client is None and scheduler is not None:
+                client = owned.enter_context(connect(scheduler))
+            elif client is None:
+                from distributed import Client
 
-            if scheduler is not None:
-                client = connect(scheduler)
-            else:
-                cluster = local_cluster(workers or cores())
-                owned.append(cluster)
-                client = Client(cluster)
-            owned.insert(0, client)
-        try:
+                cluster = owned.enter_context(local_cluster(workers or cores()))
+                client = owned.enter_context(Client(cluster))
             used_workers = len(client.scheduler_info()["workers"])
             dashboard = dashboard_link(client)
             _say(
@@ -213,9 +210,6 @@ def run_sweep(
             submitted = time.perf_counter()
             failed, retried = _compute(client, store, todo, len(tasks), retries, progress)
             compute_wall = time.perf_counter() - submitted
-        finally:
-            for owner in owned:
-                owner.close()
     else:
         _say(f"sweep {sweep.name}: all {len(tasks)} tasks already in {out}", progress)
     files: dict[str, Path] = {}
