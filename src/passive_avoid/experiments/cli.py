@@ -4,11 +4,13 @@
   studies beyond the paper (moving obstacles), each in its own section;
 * ``run SCENE``: one scene file (point-mass or Panda), same outputs;
 * ``panda``: the Franka Panda experiments in MuJoCo (needs ``[sim]``): ``--experiment
-  paper`` (the paper's) or ``whole-arm`` (a link at risk, beyond the paper);
+  paper`` (the paper's), ``whole-arm`` (a link at risk) or ``moving`` (a forearm reaching
+  in), the last two beyond the paper;
 * ``check-gains``: the discrete-time bound verdict and the paper's recommended gains;
 * ``verify``: the paper's guarantees as executable checks, with a report;
 * ``compare``: five controllers head to head (velocity-preserving, obstacle-aware, the
   authors' formula, a CBF filter, an energy tank), report + figure + data;
+* ``sweep NAME_OR_FILE``: a parameter sweep on Dask, resumable (needs ``[sweep]``);
 * ``demo``: the qualitative scene, printed (a ten-second smoke test).
 
 Every error a user can cause (a bad argument, a bad scene file, an unwritable ``--out``) is
@@ -400,6 +402,38 @@ def _compare(args: argparse.Namespace) -> int:
     return 0
 
 
+def _sweep(args: argparse.Namespace) -> int:
+    from .reporting.outputs import check_output_dir
+    from .sweep import load_sweep, require_dask, run_sweep
+
+    require_dask()
+    _require_matplotlib()
+    sweep = load_sweep(args.sweep)
+    out = check_output_dir(args.sweep_out or Path("results/sweeps") / sweep.name)
+    try:
+        run = run_sweep(
+            sweep, out, workers=args.workers, scheduler=args.scheduler, command=_command_line()
+        )
+    except KeyboardInterrupt:
+        print(
+            f"{PROG}: interrupted; finished tasks are kept in {out / 'tasks'}: "
+            "run the same command to resume",
+            file=sys.stderr,
+        )
+        return 130
+    for key, error in run.failed:
+        print(f"  task {key} failed: {error}", file=sys.stderr)
+    summary = (
+        f"{run.tasks} tasks: {run.skipped} from earlier runs, {run.computed} computed, "
+        f"{len(run.failed)} failed, {run.retried} retried, {run.elapsed:.1f} s"
+    )
+    if run.failed:
+        print(f"{summary}; finished tasks are kept: run the same command to retry the others")
+        return 1
+    print(f"wrote {run.files.get('report', run.files['csv'])} ({summary})")
+    return 0
+
+
 def _demo(args: argparse.Namespace) -> int:
     from . import run_scene
     from .scenes import load_scene
@@ -584,6 +618,30 @@ def build_parser() -> argparse.ArgumentParser:
         help="output folder (default results/compare)",
     )  # fmt: skip
     compare.set_defaults(handler=_compare)
+
+    sweep = command(
+        "sweep",
+        help="run a parameter sweep on Dask, resumable (needs [sweep])",
+        description="Run a sweep file (or a shipped sweep: quick, gains, panda-push, damping, "
+        "distance-scaling) on a Dask cluster: every finished task is written to DIR/tasks at "
+        "once, and the same command with the same --out computes only the missing tasks. "
+        "Writes DIR/results.parquet|csv, DIR/report.md and DIR/figures/*.png|svg.",
+    )
+    sweep.add_argument("sweep", metavar="NAME_OR_FILE", help="a shipped sweep or a sweep file")
+    where = sweep.add_mutually_exclusive_group()
+    where.add_argument(
+        "--workers", type=_count(1), default=None, metavar="N",
+        help="worker processes of a local Dask cluster (default: one per core)",
+    )  # fmt: skip
+    where.add_argument(
+        "--scheduler", default=None, metavar="tcp://HOST:PORT",
+        help="use a running Dask scheduler instead of a local cluster",
+    )  # fmt: skip
+    sweep.add_argument(
+        "--out", dest="sweep_out", type=Path, default=None, metavar="DIR",
+        help="output folder, resumed if it holds this sweep (default: results/sweeps/NAME)",
+    )  # fmt: skip
+    sweep.set_defaults(handler=_sweep)
 
     demo = command("demo", help="print the qualitative scene for both controllers")
     demo.set_defaults(handler=_demo)
