@@ -12,7 +12,8 @@ import pytest
 pytest.importorskip("mujoco")
 
 from passive_avoid.experiments.cli import main
-from passive_avoid.experiments.panda.experiment import run_experiment
+from passive_avoid.exceptions import InvalidParameterError
+from passive_avoid.experiments.panda.experiment import run_experiment, worker_pool
 from passive_avoid.experiments.panda.push import Push, TrialDraw, draw_trials
 from passive_avoid.experiments.panda.report import markdown_table
 from passive_avoid.experiments.panda.trial import (
@@ -223,6 +224,26 @@ def test_run_experiment_writes_table_record_and_figures(tmp_path):
     lines = table.splitlines()
     assert sum(line.startswith("|---") for line in lines) == 1 and "Collisions" in table
     assert lines[0].count("|") == 6  # label column + the paper's three columns + whole-arm
+
+
+def test_worker_processes_give_the_trials_of_one_process(tmp_path):
+    scene = load_scene(_short_scene_file(tmp_path, 2.0))
+    serial = run_experiment(2, 3, None, None, scene=scene)
+    lines = []
+    with worker_pool(2) as pool:  # a pool shared by calls, as reproduce does
+        shared = run_experiment(2, 3, None, lines.append, scene=scene, workers=pool)
+    own = run_experiment(2, 3, None, None, scene=scene, workers=2)
+    order = [(t.condition, t.draw.index) for t in serial.trials]
+    for other in (shared, own):
+        assert [(t.condition, t.draw.index) for t in other.trials] == order
+        for a, b in zip(serial.trials, other.trials, strict=True):
+            np.testing.assert_equal(tuple(a.metrics), tuple(b.metrics))  # NaN == NaN
+            np.testing.assert_array_equal(a.log.position, b.log.position)
+        assert [s.condition for s in other.summaries] == [s.condition for s in serial.summaries]
+    assert len(lines) == len(order) and "trial  2/2" in lines[1]
+    for bad in (0, -1, 1.5, True):
+        with pytest.raises(InvalidParameterError, match="workers"):
+            run_experiment(1, 0, None, None, scene=scene, workers=bad)
 
 
 def test_cli_runs_and_returns_zero(tmp_path, capsys):

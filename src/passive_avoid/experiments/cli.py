@@ -21,6 +21,7 @@ replaces ``--out`` only when the run completes.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import shlex
 import sys
 import time
@@ -123,7 +124,14 @@ def _run_scenes(
             if mode == "full"
             else f", robot trials of {QUICK_DURATION:g} s"
         )
-    with staged_directory(args.out) as out:
+    with contextlib.ExitStack() as stack:
+        out = stack.enter_context(staged_directory(args.out))
+        pool = 1  # the Panda experiments' conditions: in worker processes, one pool for all
+        if (robot is not None and not isinstance(robot, str)) or whole_arm is not None:
+            from .panda.experiment import worker_count, worker_pool
+
+            if worker_count(args.workers) > 1:
+                pool = stack.enter_context(worker_pool(args.workers))
         figure_dir = out / "figures"
         results, written, choices = [], {}, []
         for scene in scenes:
@@ -136,7 +144,9 @@ def _run_scenes(
         section = None
         if robot is not None:
             print("robot arm (MuJoCo): conditions x trials", file=sys.stderr)
-            section = run_robot(robot, out, args.seed, _stderr_line, sensitivity=mode)
+            section = run_robot(
+                robot, out, args.seed, _stderr_line, sensitivity=mode, workers=pool
+            )
             if not section.claims:
                 print("  skipped: " + section.lines[0], file=sys.stderr)
         beyond, extra_sections, extra_record = [], [], {}
@@ -145,7 +155,7 @@ def _run_scenes(
 
             print("whole-arm avoidance (MuJoCo): conditions x trials", file=sys.stderr)
             claim_section, part, extra_record = run_whole_arm(
-                whole_arm, out, args.seed, _stderr_line
+                whole_arm, out, args.seed, _stderr_line, workers=pool
             )
             beyond, extra_sections = [claim_section], [part]
         study = None
@@ -248,8 +258,6 @@ def _panda(args: argparse.Namespace) -> int:
         raise InvalidParameterError(f"--video: expected a .mp4 path, got {args.video}")
     if args.rerun is not None and args.experiment == "moving":
         raise InvalidParameterError("--rerun: not available for --experiment moving")
-    if args.workers is not None and args.experiment != "moving":
-        raise InvalidParameterError("--workers: only for --experiment moving")
     if args.rerun is not None and args.rerun.suffix.lower() != ".rrd":
         raise InvalidParameterError(f"--rerun: expected a .rrd path, got {args.rerun}")
     if args.rerun is not None:
@@ -295,6 +303,7 @@ def _panda(args: argparse.Namespace) -> int:
             scene=scene,
             video=video,
             rerun=rerun,
+            workers=args.workers,
         )
     print()
     print(text_table(results))
@@ -478,6 +487,11 @@ def _add_outputs(parser: argparse.ArgumentParser, default_out: str) -> None:
         help="re-run the claims under the readings that can flip them: quick (default; "
         "200 epochs, short robot trials), full (the main run's sizes; minutes) or off",
     )
+    parser.add_argument(
+        "--workers", type=_count(1), default=None, metavar="N",
+        help="processes for the Panda experiments' conditions (default: one per core; the "
+        "results do not depend on it)",
+    )  # fmt: skip
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -558,8 +572,8 @@ def build_parser() -> argparse.ArgumentParser:
     )  # fmt: skip
     panda.add_argument(
         "--workers", type=_count(1), default=None, metavar="N",
-        help="--experiment moving: processes running the speeds side by side (default: one "
-        "per core, at most 3; the results do not depend on it)",
+        help="processes running the conditions (and speeds) side by side (default: one per "
+        "core; the results do not depend on it)",
     )  # fmt: skip
     panda.add_argument("--quiet", action="store_true", help="no per-trial progress lines")
     panda.set_defaults(handler=_panda)

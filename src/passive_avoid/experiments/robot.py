@@ -151,6 +151,7 @@ def robot_sensitivity(
     *,
     full: bool = False,
     progress: Progress | None = None,
+    workers: Any = 1,
 ) -> tuple[list[str], list[Choice], dict[str, Any]]:
     """Re-run the push magnitudes and the cube placement; Markdown, choices, record."""
     from .panda.experiment import run_experiment
@@ -163,7 +164,7 @@ def robot_sensitivity(
 
     def run(changes: dict[str, Any], pushed_only: bool) -> dict[str, ConditionTrials]:
         variant = _variant(scene, changes, pushed_only, duration)
-        results = run_experiment(trials, seed, None, None, scene=variant)
+        results = run_experiment(trials, seed, None, None, scene=variant, workers=workers)
         return condition_trials(results)
 
     push_rows = [(f"{nominal:g} (main run)", main, main_claims)]
@@ -245,6 +246,7 @@ def run_robot(
     progress: Progress | None = None,
     *,
     sensitivity: str = "quick",
+    workers: Any = 1,
 ) -> RobotSection:
     """Run the Panda experiment of ``scene`` (a :class:`PandaScene`, or its name when MuJoCo
     is not installed: then the section says how to install it).
@@ -266,7 +268,9 @@ def run_robot(
     from .panda.report import results_record
     from .scenes import PANDA_SCENE
 
-    results = run_experiment(seed=seed, out_dir=out / "panda", progress=progress, scene=scene)
+    results = run_experiment(
+        seed=seed, out_dir=out / "panda", progress=progress, scene=scene, workers=workers
+    )
     trials = condition_trials(results)
     # the paper's claims are about its scene (or an edited copy of it), not any Panda scene
     paper = scene.name == PANDA_SCENE
@@ -294,8 +298,9 @@ def run_robot(
     more: list[str] = []
     if sensitivity != "off" and paper:
         more, choices, numbers = robot_sensitivity(
-            scene, trials, claims, seed, full=sensitivity == "full", progress=progress
-        )
+            scene, trials, claims, seed, full=sensitivity == "full", progress=progress,
+            workers=workers,
+        )  # fmt: skip
         record["panda_sensitivity"] = numbers
     title = "Franka Panda in MuJoCo" + (" (tab:evaluation_on_robot_arm)" if paper else "")
     return RobotSection(title, lines, record, claims, choices, more)

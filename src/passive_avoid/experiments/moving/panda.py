@@ -15,11 +15,8 @@ records, two figures and, optionally, the MP4 of the fastest reach.
 
 from __future__ import annotations
 
-import multiprocessing
-import os
 import time
 from collections.abc import Callable, Sequence
-from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 from typing import Any, NamedTuple
 
@@ -130,35 +127,39 @@ def run_moving_panda(
         video: Also render the MP4 of the first trial of each condition at the fastest
             speed (a relative path is taken inside ``out_dir``).
         command: The command line, for the report.
-        workers: Processes that run the speeds side by side (``None``: one per core, at
-            most one per speed). Every trial is seeded by its index alone, so the results
-            do not depend on it.
+        workers: Processes that run the (speed, condition) pairs side by side (``None``:
+            one per core). Every trial is seeded by its index alone, so the results do not
+            depend on it.
     """
+    from ..panda.experiment import (
+        panda_results,
+        run_experiment,
+        submit_conditions,
+        worker_count,
+        worker_pool,
+    )
+
     started = time.perf_counter()
     scene = load_scene(PANDA_MOVING_SCENE) if scene is None else scene
     trials = scene.experiment.trials if trials is None else int(trials)
     seed = scene.experiment.seed if seed is None else int(seed)
     ordered = sorted(float(s) for s in speeds)
-    if workers is None:
-        workers = os.cpu_count() or 1
-    if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
-        raise InvalidParameterError(f"workers: expected a positive integer, got {workers!r}")
-    workers = min(workers, len(ordered))
     variants = [reach_at_speed(scene, speed) for speed in ordered]
+    workers = min(worker_count(workers), len(ordered) * len(scene.conditions))
+    runs = []
     if workers == 1:
-        runs = []
         for speed, variant in zip(ordered, variants, strict=True):
             lines = None
             if progress is not None:
                 lines = lambda line, v=speed: progress(f"{v:g} m/s {line}")  # noqa: E731
-            runs.append(SpeedRun(speed, _run_speed(variant, trials, seed, lines)))
+            results = run_experiment(trials=trials, seed=seed, progress=lines, scene=variant)
+            runs.append(SpeedRun(speed, results))
     else:
-        context = multiprocessing.get_context("spawn")  # MuJoCo and threads: no fork
-        with ProcessPoolExecutor(max_workers=workers, mp_context=context) as pool:
-            futures = [pool.submit(_run_speed, v, trials, seed, None) for v in variants]
-            runs = []
-            for speed, future in zip(ordered, futures, strict=True):
-                runs.append(SpeedRun(speed, future.result()))
+        with worker_pool(workers) as pool:  # every (speed, condition) a task, all queued
+            pending = [submit_conditions(pool, v, trials, seed) for v in variants]
+            for speed, variant, futures in zip(ordered, variants, pending, strict=True):
+                trial_results = [r for future in futures for r in future.result()]
+                runs.append(SpeedRun(speed, panda_results(variant, seed, trial_results)))
                 if progress is not None:
                     progress(f"{speed:g} m/s: {trials} trials per condition done "
                              f"({time.perf_counter() - started:.0f} s)")  # fmt: skip
@@ -168,13 +169,6 @@ def run_moving_panda(
     if out_dir is not None:
         output.files.update(write_moving_panda(output, Path(out_dir), command, video, progress))
     return output
-
-
-def _run_speed(variant: PandaScene, trials: int, seed: int, progress: Progress | None) -> Any:
-    """The scene's conditions at one speed (a worker process's task)."""
-    from ..panda.experiment import run_experiment
-
-    return run_experiment(trials=trials, seed=seed, progress=progress, scene=variant)
 
 
 # -- claims ----------------------------------------------------------------------------

@@ -118,17 +118,19 @@ def whole_arm_claims(results: PandaResults) -> list[Claim]:
     ]
 
 
-def run_whole_arm(scene, out: Path, seed: int, progress=None):
+def run_whole_arm(scene, out: Path, seed: int, progress=None, *, workers=1):
     """The whole-arm experiment inside ``passive-avoid reproduce``: its trials into
     ``out/<scene name>/``, its claims (a section beyond the paper), its report section and
-    its part of ``summary.json``."""
+    its part of ``summary.json`` (``workers``: as :func:`~.experiment.run_experiment`)."""
     from ..reporting.report import Section
     from ..reporting.verdicts import BEYOND, ClaimSection
     from .experiment import run_experiment
     from .report import markdown_table, results_record
 
     folder = scene.name
-    results = run_experiment(seed=seed, out_dir=out / folder, progress=progress, scene=scene)
+    results = run_experiment(
+        seed=seed, out_dir=out / folder, progress=progress, scene=scene, workers=workers
+    )
     figures = [Path(p) for p in results.files.values() if Path(p).suffix == ".png"]
     lines = [
         f"{scene.description} Outputs in `{folder}/`; the design, the passivity argument and "
