@@ -11,8 +11,8 @@ import pytest
 
 pytest.importorskip("mujoco")
 
-from passive_avoid.experiments.cli import main
 from passive_avoid.exceptions import InvalidParameterError
+from passive_avoid.experiments.cli import main
 from passive_avoid.experiments.panda.experiment import run_experiment, worker_pool
 from passive_avoid.experiments.panda.push import Push, TrialDraw, draw_trials
 from passive_avoid.experiments.panda.report import markdown_table
