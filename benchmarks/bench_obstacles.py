@@ -72,7 +72,13 @@ def batched(obstacles, points, runs=5):
     return float(np.median(rates)), min(rates), max(rates)
 
 
+UPDATE_LABEL = "update_from_mujoco, 10 moving mocap geoms (velocities from poses)"
+
+
 def mujoco_update(repeats):
+    """``update_from_mujoco`` as a control loop calls it: every call at a new time (2 ms
+    later) with the 10 mocap bodies moved and turned, so that their velocities are
+    estimated from the pose differences each time (two prepared states, alternating)."""
     import mujoco
 
     bodies = "".join(
@@ -82,10 +88,22 @@ def mujoco_update(repeats):
         for i in range(10)
     )
     model = mujoco.MjModel.from_xml_string(f"<mujoco><worldbody>{bodies}</worldbody></mujoco>")
-    data = mujoco.MjData(model)
-    mujoco.mj_forward(model, data)
-    obstacles = pa.ObstacleSet.from_mujoco(model, data)
-    return timings(lambda: obstacles.update_from_mujoco(data), repeats)
+    states = [mujoco.MjData(model) for _ in range(2)]
+    quaternion = np.array([np.cos(0.025), 0.0, 0.0, np.sin(0.025)])  # 0.05 rad about z
+    states[1].mocap_pos[:] = states[0].mocap_pos + [0.01, 0.0, 0.0]
+    states[1].mocap_quat[:] = quaternion
+    for data in states:
+        mujoco.mj_forward(model, data)
+    obstacles = pa.ObstacleSet.from_mujoco(model, states[0])
+    clock = {"step": 0}
+
+    def update():
+        clock["step"] += 1
+        data = states[clock["step"] % 2]
+        data.time = 0.002 * clock["step"]
+        obstacles.update_from_mujoco(data)
+
+    return timings(update, repeats)
 
 
 def main() -> None:
@@ -129,11 +147,17 @@ def main() -> None:
                  np.median(inflated), f"p90 {np.percentile(inflated, 90):.1f}", "-"))  # fmt: skip
     try:
         update = mujoco_update(repeats)
-        rows.append(("update_from_mujoco, 10 moving geoms", "us", np.median(update),
+        rows.append((UPDATE_LABEL, "us", np.median(update),
                      f"p90 {np.percentile(update, 90):.1f}", "<= 10"))  # fmt: skip
     except ImportError:
         rows.append(
-            ("update_from_mujoco, 10 moving geoms", "us", float("nan"), "needs [sim]", "<= 10")
+            (
+                "update_from_mujoco, 10 moving mocap geoms (velocities from poses)",
+                "us",
+                float("nan"),
+                "needs [sim]",
+                "<= 10",
+            )
         )
     cloud = pa.ObstacleSet([pa.PointCloud(rng.uniform(-1, 1, (10_000, 3)), radius=0.01)])
     one = np.array([1.5, 0.2, 0.1])

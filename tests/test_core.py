@@ -293,3 +293,51 @@ def test_box_signed_distance():
     assert _core.box_signed_distance(np.array([3.0, 0.0]), half, 0.25) == pytest.approx(1.75)
     assert _core.box_signed_distance(np.array([0.0, 0.0]), half, 0.25) == pytest.approx(-0.75)
     assert _core.box_signed_distance(np.array([2.0, 1.5]), half, 0.0) == pytest.approx(2**0.5)
+
+
+@pytest.mark.parametrize("angle", [0.0, 1e-9, 1e-4, 0.5, 2.0, np.pi - 2e-3, np.pi - 1e-5])
+def test_rotation_vector_is_the_logarithm_of_the_turn(angle):
+    from scipy.spatial.transform import Rotation
+
+    rng = np.random.default_rng(7)
+    axes = rng.normal(size=(64, 3))
+    vectors = angle * axes / np.linalg.norm(axes, axis=1, keepdims=True)
+    before = Rotation.random(64, random_state=3).as_matrix()
+    now = np.ascontiguousarray(Rotation.from_rotvec(vectors).as_matrix() @ before)
+    out = np.empty((64, 3))
+    _core.rotation_vector(now, np.ascontiguousarray(before), out)
+    np.testing.assert_allclose(out, vectors, rtol=0, atol=1e-10)
+
+
+def test_rotation_vector_at_a_half_turn_has_angle_pi_and_the_axis():
+    from scipy.spatial.transform import Rotation
+
+    axes = np.array([[1.0, 0, 0], [0, 1, 0], [0, 0, 1], [1, 1, 0], [1, -2, 3]])
+    axes /= np.linalg.norm(axes, axis=1, keepdims=True)
+    now = np.ascontiguousarray(Rotation.from_rotvec(np.pi * axes).as_matrix())
+    out = np.empty((5, 3))
+    _core.rotation_vector(now, np.ascontiguousarray(np.tile(np.eye(3), (5, 1, 1))), out)
+    np.testing.assert_allclose(np.linalg.norm(out, axis=1), np.pi, atol=1e-12)
+    np.testing.assert_allclose(np.abs(np.sum(out * axes, axis=1)), np.pi, atol=1e-7)
+
+
+def test_mocap_rows_differences_the_poses():
+    rows = np.array([1], dtype=np.int64)
+    params = np.zeros((2, _core.layout(3)[-1]))
+    rotation, _, _, _, linear, angular, _ = _core.layout(3)
+    centers, rotations, velocities = np.zeros((1, 3)), np.zeros((1, 9)), np.zeros((1, 6))
+    params[1, :3], params[1, rotation : rotation + 9] = [1.0, 2.0, 3.0], np.eye(3).ravel()
+    _core.mocap_rows(params, rows, centers, rotations, velocities, 0.0, 0)  # first: 0
+    assert not params[1, linear : angular + 3].any()
+    turn = 0.01  # about z, in 0.002 s
+    params[1, :3] += [0.002, 0.0, -0.004]
+    c, s = np.cos(turn), np.sin(turn)
+    params[1, rotation : rotation + 9] = [c, -s, 0, s, c, 0, 0, 0, 1]
+    _core.mocap_rows(params, rows, centers, rotations, velocities, 0.002, 1)
+    np.testing.assert_allclose(params[1, linear : linear + 3], [1.0, 0.0, -2.0], atol=1e-12)
+    np.testing.assert_allclose(params[1, angular : angular + 3], [0, 0, 5.0], atol=1e-9)
+    params[1, linear : angular + 3] = 0.0  # overwritten by a pose copy: the estimate again
+    _core.mocap_rows(params, rows, centers, rotations, velocities, 0.0, 2)
+    np.testing.assert_allclose(params[1, angular : angular + 3], [0, 0, 5.0], atol=1e-9)
+    with pytest.raises(ValueError):
+        _core.mocap_rows(params, rows, centers, rotations, velocities, 0.0, 1)

@@ -57,9 +57,11 @@ from ._kernels import (
     inflated_shape,
     integrate,
     layout,
+    mocap_rows,
     modulate,
     mujoco_rows,
     obstacle_velocities,
+    rotation_vector,
     set_rows,
     whole_arm,
 )
@@ -112,9 +114,11 @@ __all__ = [
     "inflated_shape",
     "integrate",
     "layout",
+    "mocap_rows",
     "modulate",
     "mujoco_rows",
     "obstacle_velocities",
+    "rotation_vector",
     "set_rows",
     "whole_arm",
 ]

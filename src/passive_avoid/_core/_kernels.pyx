@@ -72,6 +72,7 @@ cdef extern from "kernels.h" nogil:
         double *xdot_out
 
     pa_layout pa_layout_of(int64_t n)
+    void pa_rotation_vector(const double *now, const double *before, double *out)
     const double *pa_inflated_shape(int64_t kind, int boundary, const double *shape,
                                     const double *reference, double inflation,
                                     double *work, double *rest, int64_t n)
@@ -426,6 +427,90 @@ def set_rows(params, rows, centers, rotations, linear, angular):
                 if dim(&a, 5, 0):
                     for i in range(dim(&a, 5, 1)):
                         p[row + l.angular + i] = data(&a, 5)[r * dim(&a, 5, 1) + i]
+    finally:
+        release(&a)
+
+
+def rotation_vector(now, before, out):
+    """Rotation vectors (world frame) [rad] of the turns ``now before^T`` into ``out (R,
+    3)``, for rotation matrices ``now`` and ``before`` of shape ``(R, 3, 3)``: the logarithm
+    of each turn, angle in ``[0, pi]`` (``geometry.h``)."""
+    cdef Arrays a
+    a.count = 0
+    cdef Py_ssize_t r, count
+    cdef const double *n
+    cdef const double *b
+    cdef double *o
+    try:
+        take(&a, now, 3, b'd', False, "now")
+        take(&a, before, 3, b'd', False, "before")
+        take(&a, out, 2, b'd', True, "out")
+        count = dim(&a, 0, 0)
+        need(dim(&a, 0, 1) == 3 and dim(&a, 0, 2) == 3 and dim(&a, 1, 0) == count
+             and dim(&a, 1, 1) == 3 and dim(&a, 1, 2) == 3 and dim(&a, 2, 0) == count
+             and dim(&a, 2, 1) == 3, "rotation matrices")
+        n, b, o = data(&a, 0), data(&a, 1), data(&a, 2)
+        with nogil:
+            for r in range(count):
+                pa_rotation_vector(n + 9 * r, b + 9 * r, o + 3 * r)
+    finally:
+        release(&a)
+
+
+def mocap_rows(params, rows, centers, rotations, velocities, double step, int mode):
+    """Velocities of geoms on mocap bodies from their poses, into ``params[rows]`` (3-D).
+
+    ``centers (R, 3)``, ``rotations (R, 9)``: the poses at the last update, ``velocities
+    (R, 6)``: its estimate (linear, angular), all updated in place. ``mode`` 0: a first
+    update (or a reset): velocities 0; 1: ``step`` [s] after the last one: the backward
+    differences ``(c - c0) / step`` and ``rotation_vector(R, R0) / step``; 2: the same time
+    as the last one: the last estimate. The poses are those ``params[rows]`` hold now."""
+    cdef Arrays a
+    a.count = 0
+    cdef Py_ssize_t r, i, count, row, stride
+    cdef pa_layout l = pa_layout_of(3)
+    cdef double *p
+    cdef double *c0
+    cdef double *r0
+    cdef double *v
+    cdef const int64_t *row_of
+    cdef double turn[3]
+    try:
+        take(&a, params, 2, b'd', True, "params")
+        take(&a, rows, 1, b'q', False, "rows")
+        take(&a, centers, 2, b'd', True, "centers")
+        take(&a, rotations, 2, b'd', True, "rotations")
+        take(&a, velocities, 2, b'd', True, "velocities")
+        count = dim(&a, 1, 0)
+        stride = dim(&a, 0, 1)
+        need(stride >= l.size and dim(&a, 2, 0) == count and dim(&a, 2, 1) == 3
+             and dim(&a, 3, 0) == count and dim(&a, 3, 1) == 9 and dim(&a, 4, 0) == count
+             and dim(&a, 4, 1) == 6, "mocap arrays")
+        need(mode in (0, 1, 2) and (mode != 1 or step > 0.0), "mode")
+        row_of = int_data(&a, 1)
+        for r in range(count):
+            need(0 <= row_of[r] < dim(&a, 0, 0), "rows")
+        p, c0, r0, v = data(&a, 0), data(&a, 2), data(&a, 3), data(&a, 4)
+        with nogil:
+            for r in range(count):
+                row = row_of[r] * stride
+                if mode == 0:
+                    for i in range(6):
+                        v[6 * r + i] = 0.0
+                elif mode == 1:
+                    for i in range(3):
+                        v[6 * r + i] = (p[row + i] - c0[3 * r + i]) / step
+                    pa_rotation_vector(p + row + l.rotation, r0 + 9 * r, turn)
+                    for i in range(3):
+                        v[6 * r + 3 + i] = turn[i] / step
+                if mode != 2:
+                    for i in range(3):
+                        c0[3 * r + i] = p[row + i]
+                    for i in range(9):
+                        r0[9 * r + i] = p[row + l.rotation + i]
+                for i in range(3):
+                    p[row + l.linear + i] = v[6 * r + i]
+                    p[row + l.angular + i] = v[6 * r + 3 + i]
     finally:
         release(&a)
 

@@ -29,6 +29,7 @@
 /* Largest accepted magnitude of any input coordinate [m, m/s, N]: beyond it squares
  * overflow float64 inside norms; no robot workspace comes near it. */
 #define PA_MAX_MAGNITUDE 1e150
+#define PA_PI 3.14159265358979323846
 
 /* Points per work chunk: scratch memory is allocated once per chunk, never per point. */
 #define PA_CHUNK 128
@@ -82,6 +83,43 @@ PA_INLINE pa_layout pa_layout_of(int64_t n) {
     l.angular = l.linear + n;
     l.size = l.angular + 3;
     return l;
+}
+
+/* Rotation vector (world frame) [rad] of the turn T = now before^T between two 3 x 3
+ * rotation matrices (row-major): the logarithm of T, angle in [0, pi]. Away from a half
+ * turn theta vee(T - T^T) / |vee(T - T^T)| with theta = atan2(|vee| / 2, cos theta) (the
+ * series theta / (2 sin theta) ~ 1/2 + theta^2 / 12 for small angles); near one, the axis
+ * from the symmetric part, (T + T^T) / 2 = cos(theta) I + (1 - cos(theta)) n n^T, with the
+ * sign of vee(T - T^T). Continuous in T. */
+PA_INLINE void pa_rotation_vector(const double *now, const double *before, double *out) {
+    double t[9];
+    for (int i = 0; i < 3; i++)
+        for (int k = 0; k < 3; k++)
+            t[3 * i + k] = now[3 * i] * before[3 * k] + now[3 * i + 1] * before[3 * k + 1]
+                           + now[3 * i + 2] * before[3 * k + 2];
+    double skew[3] = {t[7] - t[5], t[2] - t[6], t[3] - t[1]};
+    double c = 0.5 * (t[0] + t[4] + t[8] - 1.0);
+    double s = 0.5 * sqrt(skew[0] * skew[0] + skew[1] * skew[1] + skew[2] * skew[2]);
+    double angle = atan2(s, c);  /* accurate at every angle, unlike acos(c) near pi */
+    if (angle < 1e-6) {
+        double scale = 0.5 + angle * angle / 12.0;
+        for (int i = 0; i < 3; i++) out[i] = scale * skew[i];
+    } else if (angle < PA_PI - 1e-3) {
+        for (int i = 0; i < 3; i++) out[i] = angle * skew[i] / (2.0 * s);
+    } else {
+        int k = 0;  /* the largest diagonal of n n^T gives the best-conditioned column */
+        for (int i = 1; i < 3; i++)
+            if (t[4 * i] > t[4 * k]) k = i;
+        double axis[3], norm = 0.0, dot = 0.0;
+        for (int i = 0; i < 3; i++) {
+            axis[i] = 0.5 * (t[3 * i + k] + t[3 * k + i]) - (i == k ? c : 0.0);
+            norm += axis[i] * axis[i];
+        }
+        norm = sqrt(norm);
+        for (int i = 0; i < 3; i++) dot += axis[i] * skew[i];
+        double sign = dot < 0.0 ? -1.0 : 1.0;
+        for (int i = 0; i < 3; i++) out[i] = norm > 0.0 ? sign * angle * axis[i] / norm : 0.0;
+    }
 }
 
 /* Rows of the per-point geometry scratch `work (PA_WORK_ROWS, N)`; the world-frame

@@ -20,9 +20,8 @@ from __future__ import annotations
 from typing import Any, NamedTuple
 
 import numpy as np
-from scipy.spatial.transform import Rotation
 
-from .._core import layout, mujoco_rows
+from .._core import mocap_rows, mujoco_rows
 from ..exceptions import InvalidGeometryError, InvalidParameterError
 from .capsule import Capsule
 from .cuboid import Cuboid
@@ -37,24 +36,6 @@ SUPPORTED_GEOMS = ("box", "sphere", "ellipsoid", "capsule", "cylinder", "plane")
 #: MuJoCo's geom type codes (``mjtGeom``), stable across its versions.
 GEOM_TYPES = {0: "plane", 1: "hfield", 2: "sphere", 3: "capsule", 4: "ellipsoid",
               5: "cylinder", 6: "box", 7: "mesh", 8: "sdf"}  # fmt: skip
-
-
-def _rotation_vector(now: np.ndarray, before: np.ndarray) -> np.ndarray:
-    """Rotation vectors (world frame) of the turns ``now before^T`` ``(R, 3)`` [rad], for
-    rotation matrices ``(R, 3, 3)``: ``theta / (2 sin theta) vee(T - T^T)``, its limit for
-    small angles, and SciPy's logarithm near a half turn."""
-    turn = np.einsum("rij,rkj->rik", now, before)
-    skew = np.stack([turn[:, 2, 1] - turn[:, 1, 2], turn[:, 0, 2] - turn[:, 2, 0],
-                     turn[:, 1, 0] - turn[:, 0, 1]], axis=-1)  # fmt: skip
-    cosine = np.clip(0.5 * (np.trace(turn, axis1=1, axis2=2) - 1.0), -1.0, 1.0)
-    angle = np.arccos(cosine)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        scale = np.where(angle < 1e-6, 0.5 + angle**2 / 12.0, angle / (2.0 * np.sin(angle)))
-    vector = scale[:, None] * skew
-    wide = angle > np.pi - 1e-3  # sin(theta) -> 0: the axis from SciPy
-    if np.any(wide):
-        vector[wide] = Rotation.from_matrix(turn[wide]).as_rotvec()
-    return vector
 
 
 class MocapVelocities:
@@ -72,32 +53,26 @@ class MocapVelocities:
     """
 
     def __init__(self, rows: np.ndarray) -> None:
-        self.rows = rows
+        self.rows = np.ascontiguousarray(rows, dtype=np.int64)
         self._time: float | None = None
-        self._center = np.zeros((rows.size, 3))
-        self._rotation = np.zeros((rows.size, 3, 3))
-        self._linear = np.zeros((rows.size, 3))
-        self._angular = np.zeros((rows.size, 3))
+        self._center = np.zeros((self.rows.size, 3))
+        self._rotation = np.zeros((self.rows.size, 9))
+        self._velocity = np.zeros((self.rows.size, 6))  # linear, angular
 
     def update(self, params: np.ndarray, time: float) -> None:
         """Estimate the velocities from the poses just written into ``params[rows]`` at
-        ``time`` [s], and write them there."""
-        rotation, reference, _, _, linear, angular, _ = layout(3)
-        center = params[self.rows, :3].copy()
-        matrix = params[self.rows, rotation:reference].reshape(-1, 3, 3).copy()
+        ``time`` [s], and write them there (one compiled call: the rotation vector of the
+        turn between the poses, ``rotation_vector`` of the core)."""
+        time = float(time)
         if self._time is None or time < self._time:
-            self._linear[:], self._angular[:] = 0.0, 0.0
+            mode, step = 0, 0.0
         elif time > self._time:
-            step = time - self._time
-            self._linear = (center - self._center) / step
-            if np.array_equal(matrix, self._rotation):
-                self._angular = np.zeros_like(self._angular)
-            else:
-                self._angular = _rotation_vector(matrix, self._rotation) / step
-        if self._time is None or time != self._time:
-            self._time, self._center, self._rotation = float(time), center, matrix
-        params[self.rows, linear:angular] = self._linear
-        params[self.rows, angular : angular + 3] = self._angular
+            mode, step = 1, time - self._time
+        else:
+            mode, step = 2, 0.0
+        mocap_rows(params, self.rows, self._center, self._rotation, self._velocity, step, mode)
+        if mode != 2:
+            self._time = time
 
 
 class MujocoSource(NamedTuple):
