@@ -18,7 +18,7 @@ from typing import Any
 
 from ...exceptions import SceneError
 from .panda import PandaScene, read_panda_scene
-from .reader import Part
+from .reader import Part, read_text
 from .scene import DisturbanceSpec, ExperimentSpec, PlantSpec, Scene, StartSpec, read_scene
 
 #: The paper's point-mass simulation scenes, in the order of the paper.
@@ -139,13 +139,7 @@ def load_scene(name_or_path: str | os.PathLike[str]) -> Scene | PandaScene:
     builtin = (*BUILTIN_SCENES, PANDA_SCENE, PANDA_WHOLE_ARM_SCENE, PANDA_MOVING_SCENE,
                *BEYOND_SCENES)  # fmt: skip
     path = builtin_scene_path(text) if text in builtin else Path(text)
-    try:
-        content = path.read_text(encoding="utf-8")
-    except OSError as error:
-        raise SceneError(f"{path}: cannot read the scene file ({error.strerror})") from error
-    except UnicodeDecodeError as error:
-        raise SceneError(f"{path}: not a UTF-8 text file ({error.reason})") from error
-    return scene_from_toml(content, str(path))
+    return scene_from_toml(read_text(path, "scene"), str(path))
 
 
 __all__ = [

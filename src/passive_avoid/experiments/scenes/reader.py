@@ -155,6 +155,17 @@ class Table:
         return self.wrap(lambda: constructor(*args, **fixed, **kwargs))
 
 
+def read_text(path: Path, kind: str, error: type[SceneError] = SceneError) -> str:
+    """The UTF-8 text of a ``kind`` file (``"scene"``, ``"sweep"``); unreadable or undecodable
+    files raise ``error`` naming the path."""
+    try:
+        return path.read_text(encoding="utf-8")
+    except OSError as failure:
+        raise error(f"{path}: cannot read the {kind} file ({failure.strerror})") from failure
+    except UnicodeDecodeError as failure:
+        raise error(f"{path}: not a UTF-8 text file ({failure.reason})") from failure
+
+
 def _parameters(constructor: Callable[..., Any]) -> list[inspect.Parameter]:
     """The parameters of ``constructor``, with those a ``**kwargs`` passes to the base
     classes' ``__init__`` (e.g. a shape's ``margin``, which :class:`Obstacle` takes)."""

@@ -68,7 +68,7 @@ from ..scenes import (
     scene_from_dict,
     with_values,
 )
-from ..scenes.reader import Table
+from ..scenes.reader import Table, read_text
 
 #: The sweeps shipped next to this module (``<name>.toml``), runnable by name.
 BUILTIN_SWEEPS = ("quick", "gains", "panda-push", "damping", "distance-scaling")
@@ -265,12 +265,7 @@ def load_sweep(name_or_path: str | os.PathLike[str]) -> Sweep:
         )
     text = str(name_or_path)
     path = builtin_sweep_path(text) if text in BUILTIN_SWEEPS else Path(text)
-    try:
-        content = path.read_text(encoding="utf-8")
-    except OSError as error:
-        raise SweepError(f"{path}: cannot read the sweep file ({error.strerror})") from error
-    except UnicodeDecodeError as error:
-        raise SweepError(f"{path}: not a UTF-8 text file ({error.reason})") from error
+    content = read_text(path, "sweep", SweepError)
     try:
         data = tomllib.loads(content)
     except tomllib.TOMLDecodeError as error:
