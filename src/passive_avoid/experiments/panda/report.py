@@ -241,7 +241,7 @@ def write_outputs(results: PandaResults, out_dir: Path) -> dict[str, Path]:
     )
     plots = [("trajectories", plot_trajectories), ("distance_force", plot_distance_force)]
     if any(c.whole_arm for c in results.scene.conditions):
-        from .whole_arm import plot_closest_approach, plot_geom_distance
+        from .whole_arm_figures import plot_closest_approach, plot_geom_distance
 
         plots += [
             ("geom_distance", plot_geom_distance),
