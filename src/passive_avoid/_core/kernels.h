@@ -160,6 +160,47 @@ static int64_t pa_modulate(int64_t m, int64_t n, int64_t k, const double *gamma,
     return pa_failed ? PA_NO_MEMORY : -1;
 }
 
+/* Scratch doubles of pa_avoid_point for K obstacles in N dimensions. */
+#define PA_AVOID_SCRATCH(k, n) (PA_WORK_ROWS * (n) + 3 * (k) + 3 * (k) * (n) + ((k) + 3) * (n))
+
+/* The rows of a pa_avoid_point scratch: the geometry work rows, then per obstacle Gamma,
+ * distance, weight, normal, reference direction and body velocity, then the modulation's
+ * work rows (the base velocity in row k + 2). */
+typedef struct {
+    double *gamma, *distance, *weights, *normal, *ref_dir, *velocity, *work, *base;
+} pa_avoid_rows;
+
+PA_INLINE pa_avoid_rows pa_avoid_rows_of(double *scratch, int64_t k, int64_t n) {
+    pa_avoid_rows r;
+    r.gamma = scratch + PA_WORK_ROWS * n;
+    r.distance = r.gamma + k;
+    r.weights = r.distance + k;
+    r.normal = r.weights + k;
+    r.ref_dir = r.normal + k * n;
+    r.velocity = r.ref_dir + k * n;
+    r.work = r.velocity + k * n;
+    r.base = r.work + (k + 2) * n;
+    return r;
+}
+
+/* The avoiding velocity at x (eq:modulated_ds; in the obstacles' frames when `moving`) of
+ * the base velocity already in r->base, into f_out; the geometry of the obstacles grown by
+ * `inflation` [m] is left in r's rows. */
+PA_INLINE void pa_avoid_point(const double *x, const int64_t *kinds, const double *params,
+                              int64_t stride, int64_t k, int moving, int tail_effect,
+                              double inflation, double *scratch, const pa_avoid_rows *r,
+                              double *f_out, int64_t n) {
+    pa_evaluate_point(x, kinds, params, stride, k, scratch, r->gamma, r->normal, r->ref_dir,
+                      r->distance, inflation, n);
+    if (moving) {
+        for (int64_t o = 0; o < k; o++) {
+            pa_body_velocity(x, params + o * stride, r->velocity + o * n, n);
+        }
+    }
+    pa_modulate_point(r->gamma, r->normal, r->ref_dir, r->velocity, moving, tail_effect, k,
+                      r->weights, r->work, f_out, n);
+}
+
 /* Fused geometry + base field + modulation: the avoidance velocity at each point.
  * `base_kind` selects a compiled base field or PA_GIVEN (read the base velocities from
  * base_given (M, N)); `inflation (M)` per-point radii [m] or NULL. With `check`, returns
@@ -175,35 +216,21 @@ static int64_t pa_avoid(int64_t m, int64_t n, int64_t k, int64_t stride, const d
     }
     int pa_failed = 0;
     PA_FOR_CHUNKS(m, {
-        double *geometry = pa_scratch(PA_WORK_ROWS * n + 3 * k + 3 * k * n + (k + 3) * n);
+        double *geometry = pa_scratch(PA_AVOID_SCRATCH(k, n));
         if (!geometry) {
             pa_failed |= 1;
             continue;
         }
-        double *gamma = geometry + PA_WORK_ROWS * n;
-        double *distance = gamma + k;
-        double *weights = distance + k;
-        double *normal = weights + k;
-        double *ref_dir = normal + k * n;
-        double *velocity = ref_dir + k * n;
-        double *work = velocity + k * n;
+        pa_avoid_rows r = pa_avoid_rows_of(geometry, k, n);
         for (int64_t p = PA_FIRST(c); p < PA_LAST(c, m); p++) {
             const double *x = points + p * n;
-            double *base = work + (k + 2) * n;
             if (base_kind == PA_GIVEN) {
-                for (int64_t i = 0; i < n; i++) base[i] = base_given[p * n + i];
+                for (int64_t i = 0; i < n; i++) r.base[i] = base_given[p * n + i];
             } else {
-                pa_base_velocity(base_kind, base_params, x, base, n);
+                pa_base_velocity(base_kind, base_params, x, r.base, n);
             }
-            pa_evaluate_point(x, kinds, params, stride, k, geometry, gamma, normal, ref_dir,
-                              distance, PA_INFLATION(inflation, p), n);
-            if (moving) {
-                for (int64_t o = 0; o < k; o++) {
-                    pa_body_velocity(x, params + o * stride, velocity + o * n, n);
-                }
-            }
-            pa_modulate_point(gamma, normal, ref_dir, velocity, moving, tail_effect, k,
-                              weights, work, out + p * n, n);
+            pa_avoid_point(x, kinds, params, stride, k, moving, tail_effect,
+                           PA_INFLATION(inflation, p), geometry, &r, out + p * n, n);
         }
         free(geometry);
     });
@@ -246,7 +273,7 @@ static int64_t pa_forces(int64_t m, int64_t n, int64_t k, int64_t stride, const 
 }
 
 /* Scratch doubles of pa_body_point for K obstacles in N dimensions. */
-#define PA_BODY_SCRATCH(k, n) (PA_WORK_ROWS * (n) + 3 * (k) + 3 * (k) * (n) + ((k) + 3) * (n) + 3 * (n))
+#define PA_BODY_SCRATCH(k, n) (PA_AVOID_SCRATCH(k, n) + 3 * (n))
 
 /* One whole-arm control point (a body sphere of radius `radius` at x moving at xdot): the
  * geometry of the obstacles grown by the radius, the modulation (eq:modulated_ds, in the
@@ -258,25 +285,13 @@ PA_INLINE double pa_body_point(const double *x, const double *xdot, const double
                                int64_t stride, int64_t k, int moving, int tail_effect,
                                const double *controller, double *scratch, double *f_out,
                                double *out, double *gamma_min, int64_t n) {
-    double *gamma = scratch + PA_WORK_ROWS * n;
-    double *distance = gamma + k;
-    double *weights = distance + k;
-    double *normal = weights + k;
-    double *ref_dir = normal + k * n;
-    double *velocity = ref_dir + k * n;
-    double *work = velocity + k * n;
-    double *basis = work + (k + 3) * n;
-    double *base = work + (k + 2) * n;
-    for (int64_t i = 0; i < n; i++) base[i] = nominal[i];
-    pa_evaluate_point(x, kinds, params, stride, k, scratch, gamma, normal, ref_dir, distance,
-                      radius, n);
-    if (moving) {
-        for (int64_t o = 0; o < k; o++) pa_body_velocity(x, params + o * stride, velocity + o * n, n);
-    }
-    pa_modulate_point(gamma, normal, ref_dir, velocity, moving, tail_effect, k, weights, work,
-                      f_out, n);
-    return pa_obstacle_damping_force(gamma, normal, k, f_out, xdot, controller, weights, basis,
-                                     out, gamma_min, n);
+    pa_avoid_rows r = pa_avoid_rows_of(scratch, k, n);
+    double *basis = r.work + (k + 3) * n;
+    for (int64_t i = 0; i < n; i++) r.base[i] = nominal[i];
+    pa_avoid_point(x, kinds, params, stride, k, moving, tail_effect, radius, scratch, &r, f_out,
+                   n);
+    return pa_obstacle_damping_force(r.gamma, r.normal, k, f_out, xdot, controller, r.weights,
+                                     basis, out, gamma_min, n);
 }
 
 /* pa_body_point at M points (`inflation (M)` their radii); scalars (M, 2) = w, Gamma. With
