@@ -38,8 +38,9 @@ import numpy as np
 
 from passive_avoid import __version__
 from passive_avoid.experiments.sweep import builtin_sweep_path, sweep_from_dict, sweep_tasks
-from passive_avoid.experiments.sweep.engine import cores, local_cluster, run_sweep
+from passive_avoid.experiments.sweep.engine import local_cluster, run_sweep
 from passive_avoid.experiments.sweep.store import TaskStore
+from passive_avoid.experiments.workers import cores
 
 
 def _sweep(name: str, changes: dict):

@@ -13,7 +13,7 @@ pytest.importorskip("mujoco")
 
 from passive_avoid.exceptions import InvalidParameterError
 from passive_avoid.experiments.cli import main
-from passive_avoid.experiments.panda.experiment import run_experiment, worker_pool
+from passive_avoid.experiments.panda.experiment import run_experiment
 from passive_avoid.experiments.panda.push import Push, TrialDraw, draw_trials
 from passive_avoid.experiments.panda.report import markdown_table
 from passive_avoid.experiments.panda.trial import (
@@ -23,6 +23,7 @@ from passive_avoid.experiments.panda.trial import (
     start_configuration,
 )
 from passive_avoid.experiments.scenes import PANDA_SCENE, builtin_scene_path, load_scene
+from passive_avoid.experiments.workers import worker_pool
 from passive_avoid.robots import panda
 from passive_avoid.robots.panda._deps import require_mujoco
 

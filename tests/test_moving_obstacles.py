@@ -28,7 +28,7 @@ from passive_avoid.experiments.reporting.runs import RunTable
 from passive_avoid.experiments.reporting.verdicts import BEYOND, Verdict
 from passive_avoid.experiments.scenes import with_values
 
-SPEC = StudySpec(speeds=(0.0, 1.5), gamma_criticals=(1.5, 3.0), distance_scalings=(0.5, 1.0))
+STUDY = StudySpec(speeds=(0.0, 1.5), gamma_criticals=(1.5, 3.0), distance_scalings=(0.5, 1.0))
 EPOCHS = 12
 
 
@@ -39,7 +39,7 @@ def scene():
 
 @pytest.fixture(scope="module")
 def result(scene):
-    return run_moving_study(scene, epochs=EPOCHS, seed=3, spec=SPEC)
+    return run_moving_study(scene, epochs=EPOCHS, seed=3, spec=STUDY)
 
 
 def test_the_batches_share_starts_and_noise(result, scene):
@@ -48,17 +48,17 @@ def test_the_batches_share_starts_and_noise(result, scene):
     assert len(runs) == EPOCHS * (8 + 2 + 4)
     assert set(runs["part"]) == {MAIN, GAMMA, SCALING}
     assert runs.names == list(RUN_COLUMNS)
-    starts = draw_starts(scene, SPEC, EPOCHS, 3)
+    starts = draw_starts(scene, STUDY, EPOCHS, 3)
     np.testing.assert_allclose(result.starts, starts)
     assert np.all(np.abs(starts - [-2.5, 0.0]) <= 0.25)
     for controller in result.controllers:
-        for speed in SPEC.speeds:
+        for speed in STUDY.speeds:
             rows = result.batch(part=MAIN, controller=controller, level=0.5, speed=speed)
             np.testing.assert_array_equal(rows["epoch"], np.arange(EPOCHS))
             np.testing.assert_allclose(rows["start_x"], starts[:, 0])
             np.testing.assert_allclose(rows["start_y"], starts[:, 1])
             assert set(rows["seed"]) == {3}
-    assert total_steps(scene, SPEC) == 14 * 220
+    assert total_steps(scene, STUDY) == 14 * 220
 
 
 def test_at_speed_keeps_the_direction_and_rejects_other_paths(scene):
@@ -213,7 +213,7 @@ def test_the_claims_are_a_section_of_their_own(result):
     keys = [c.key for c in section.claims]
     assert len(keys) == len(set(keys)) == 12
     for claim in section.claims:
-        assert "SPEC" not in claim.quote + claim.criterion + claim.measured
+        assert "STUDY" not in claim.quote + claim.criterion + claim.measured
         assert claim.verdict in tuple(Verdict)
 
 

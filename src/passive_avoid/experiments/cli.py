@@ -33,6 +33,7 @@ import numpy as np
 
 from .. import __version__
 from ..exceptions import InvalidParameterError, PassiveAvoidError
+from .workers import progress_bar, worker_count, worker_pool
 
 PROG = "passive-avoid"
 #: Runs per noise level of ``reproduce`` and ``run`` (the paper's protocol is 10).
@@ -57,20 +58,6 @@ def _count(minimum: int):
         return value
 
     return parse
-
-
-def _progress_bar(total: int, description: str):
-    from tqdm import tqdm
-
-    return tqdm(
-        total=total,
-        desc=f"{description:<16}",
-        unit="step",
-        mininterval=0.5,
-        file=sys.stderr,
-        leave=True,
-        dynamic_ncols=True,
-    )
 
 
 def _stderr_line(message: str) -> None:
@@ -128,14 +115,12 @@ def _run_scenes(
         out = stack.enter_context(staged_directory(args.out))
         pool = 1  # the Panda experiments' conditions: in worker processes, one pool for all
         if (robot is not None and not isinstance(robot, str)) or whole_arm is not None:
-            from .panda.experiment import worker_count, worker_pool
-
             if worker_count(args.workers) > 1:
                 pool = stack.enter_context(worker_pool(args.workers))
         figure_dir = out / "figures"
         results, written, choices = [], {}, []
         for scene in scenes:
-            with _progress_bar(total_steps(scene, args.epochs), scene.name) as bar:
+            with progress_bar(total_steps(scene, args.epochs), scene.name, "step") as bar:
                 result = run_scene(scene, epochs=args.epochs, seed=args.seed, progress=bar.update)
             results.append(result)
             written[scene.name] = figures.scene_figures(result, figure_dir)
@@ -166,7 +151,7 @@ def _run_scenes(
             from .moving.study import load_study_scene
 
             moving_scene = load_study_scene()
-            with _progress_bar(moving_steps(moving_scene), moving_scene.name) as bar:
+            with progress_bar(moving_steps(moving_scene), moving_scene.name, "step") as bar:
                 moving_result = run_moving_study(
                     moving_scene, epochs=args.epochs, seed=args.seed, progress=bar.update
                 )

@@ -29,6 +29,7 @@ from ..reporting.statistics import Interval, mean_difference, wilson_interval
 from ..reporting.tables import markdown_table
 from ..reporting.verdicts import BEYOND, Claim, ClaimSection, Verdict, above, all_of, below
 from ..scenes import PANDA_MOVING_SCENE, PandaScene, load_scene, with_values
+from ..workers import worker_count, worker_pool
 
 #: Speeds of the reach [m/s].
 PANDA_SPEEDS = (0.5, 1.0, 2.0)
@@ -135,8 +136,6 @@ def run_moving_panda(
         panda_results,
         run_experiment,
         submit_conditions,
-        worker_count,
-        worker_pool,
     )
 
     started = time.perf_counter()

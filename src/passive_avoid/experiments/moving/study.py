@@ -104,7 +104,7 @@ class StudySpec(NamedTuple):
 
 
 #: The study's sweep as run by ``passive-avoid reproduce``.
-DEFAULT_SPEC = StudySpec()
+DEFAULT_STUDY = StudySpec()
 
 
 class Batch(NamedTuple):
@@ -254,7 +254,7 @@ def _batches(scene: Scene, spec: StudySpec) -> list[Batch]:
     return batches
 
 
-def total_steps(scene: Scene, spec: StudySpec = DEFAULT_SPEC) -> int:
+def total_steps(scene: Scene, spec: StudySpec = DEFAULT_STUDY) -> int:
     """Simulation steps :func:`run_moving_study` performs (for progress bars)."""
     return len(_batches(scene, spec)) * scene.plant.steps
 
@@ -394,7 +394,7 @@ def run_moving_study(
     scene: Scene | None = None,
     epochs: int = 1000,
     seed: int = 0,
-    spec: StudySpec = DEFAULT_SPEC,
+    spec: StudySpec = DEFAULT_STUDY,
     progress: Progress | None = None,
 ) -> MovingResult:
     """Run the study (module docstring) on ``scene`` (default: the built-in one).
@@ -426,7 +426,7 @@ def run_moving_study(
 
 
 __all__ = [
-    "DEFAULT_SPEC",
+    "DEFAULT_STUDY",
     "EXAMPLE_SPEEDS",
     "GAMMA",
     "MAIN",

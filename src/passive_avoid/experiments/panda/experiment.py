@@ -14,11 +14,9 @@ results do not depend on it.
 from __future__ import annotations
 
 import math
-import multiprocessing
-import os
 import time
 from collections.abc import Callable
-from concurrent.futures import Executor, ProcessPoolExecutor
+from concurrent.futures import Executor
 from pathlib import Path
 from typing import Any
 
@@ -29,6 +27,7 @@ from ...exceptions import InvalidParameterError
 from ...robots.panda.arm import PandaArm
 from ..moving.world import MovingWorld, has_moving_obstacles
 from ..scenes import PANDA_SCENE, PandaScene, load_scene
+from ..workers import worker_count, worker_pool
 from .metrics import summarize
 from .push import draw_trials
 from .results import PandaResults, Timing
@@ -53,22 +52,6 @@ def _progress_line(result: TrialResult, trials: int) -> str:
         f"{'yes' if m.collided else 'no '}, reached {reach} ({result.wall_time:.2f} s wall, "
         f"{result.real_time_factor:.0f}x real time)"
     )
-
-
-def worker_pool(workers: int | None) -> ProcessPoolExecutor:
-    """A pool of ``workers`` processes (``None``: one per core) for :func:`run_experiment`
-    (spawned: MuJoCo and OpenMP do not survive a fork); the caller closes it."""
-    return ProcessPoolExecutor(
-        max_workers=worker_count(workers), mp_context=multiprocessing.get_context("spawn")
-    )
-
-
-def worker_count(workers: int | None) -> int:
-    """``workers`` checked (a positive integer), ``None`` read as one per core."""
-    count = (os.cpu_count() or 1) if workers is None else workers
-    if isinstance(count, bool) or not isinstance(count, int) or count < 1:
-        raise InvalidParameterError(f"workers: expected a positive integer, got {workers!r}")
-    return count
 
 
 def run_experiment(
@@ -102,7 +85,7 @@ def run_experiment(
         workers: ``1``: every condition in this process; an integer ``N > 1`` (or
             ``None``, one per core): the conditions in a pool of ``N`` worker processes
             started for this call; an :class:`~concurrent.futures.Executor` (e.g. from
-            :func:`worker_pool`, shared by several calls): the conditions run there.
+            :func:`~..workers.worker_pool`, shared by several calls): the conditions run there.
     """
     scene = load_scene(PANDA_SCENE) if scene is None else scene
     trials = scene.experiment.trials if trials is None else int(trials)

@@ -12,7 +12,6 @@ written.
 
 from __future__ import annotations
 
-import os
 import sys
 import threading
 import time
@@ -24,6 +23,7 @@ from typing import Any, NamedTuple
 
 from ...exceptions import InvalidParameterError
 from ..reporting.runs import RunTable
+from ..workers import cores, progress_bar
 from . import require_dask
 from .spec import Sweep
 from .store import TaskStore
@@ -65,14 +65,6 @@ class SweepRun(NamedTuple):
     dashboard: str | None
     results: RunTable | None
     files: dict[str, Path]
-
-
-def cores() -> int:
-    """CPU cores this process may use."""
-    try:
-        return len(os.sched_getaffinity(0))
-    except AttributeError:  # pragma: no cover - not Linux
-        return os.cpu_count() or 1
 
 
 def local_cluster(workers: int, *, dashboard: bool = True) -> Any:
@@ -129,17 +121,7 @@ class _Bar:
     def __init__(self, total: int, initial: int, description: str, enabled: bool) -> None:
         self.bar = None
         if enabled:
-            from tqdm import tqdm
-
-            self.bar = tqdm(
-                total=total,
-                initial=initial,
-                desc=f"{description:<16}",
-                unit="task",
-                mininterval=0.5,
-                file=sys.stderr,
-                dynamic_ncols=True,
-            )
+            self.bar = progress_bar(total, description, "task", initial)
 
     def update(self, done: int, failed: int, retried: int, step: int = 1) -> None:
         if self.bar is not None:
