@@ -36,6 +36,7 @@ from passive_avoid.experiments.reporting.verdicts import (
     ClaimSection,
     Verdict,
     above,
+    all_above,
     all_of,
     any_of,
     below,
@@ -135,6 +136,14 @@ def test_kleene_logic():
     assert within(Interval(0.1, 0.2), 0.7, 0.9) is F
     assert share_above(10, 10, 0.3) is H and share_above(0, 10, 0.3) is F
     assert share_above(0, 8, 0.3) is I  # 0 of 8: the Wilson interval reaches 32 %
+
+
+def test_all_above_decides_every_interval_and_names_the_weakest():
+    assert all_above([Interval(0.2, 0.4), Interval(0.1, 0.3)]) == (H, 1)
+    assert all_above([Interval(0.2, 0.4), Interval(-0.1, 0.3)]) == (I, 1)
+    assert all_above([Interval(-0.5, -0.1), Interval(0.1, 0.3)]) == (F, 0)
+    assert all_above([Interval(0.3, 0.4), Interval(math.nan, math.nan)])[1] == 1  # NaN first
+    assert all_above([Interval(1.5, 2.0)], threshold=1.0) == (H, 0)
 
 
 def claim(key: str, verdict: Verdict, **fields) -> Claim:

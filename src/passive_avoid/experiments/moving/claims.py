@@ -29,6 +29,7 @@ from ..reporting.verdicts import (
     ClaimSection,
     Verdict,
     above,
+    all_above,
     all_of,
     below,
     share_below,
@@ -130,9 +131,8 @@ def _paired_at_every_speed(
             b = _column(result, column, part=MAIN, controller=second, level=level, speed=speed)
             estimate = mean_difference(a, b, seed=result.seed)
             found.append((estimate, level, speed))
-    verdict = all_of(above(e.ci, 0.0) for e, _, _ in found)
-    low = min(found, key=lambda f: f[0].ci.low if not math.isnan(f[0].ci.low) else -math.inf)
-    e, level, speed = low
+    verdict, weakest = all_above([e.ci for e, _, _ in found])
+    e, level, speed = found[weakest]
     noise = f", noise {level:g} m/s" if len(levels) > 1 else ""
     measured = (
         f"smallest difference {scale * e.value:+.3g} {unit} [{scale * e.ci.low:+.3g}, "
@@ -245,13 +245,13 @@ def _more_energy_when_faster(result: MovingResult) -> Claim:
             result, "injected_energy", part=MAIN, controller=controller, level=0.0, speed=speeds[0]
         )
         found.append((controller, mean_difference(fast, rest, seed=result.seed), fast, rest))
-    verdict = all_of(above(e.ci, 0.0) for _, e, _, _ in found)
+    verdict, weakest = all_above([e.ci for _, e, _, _ in found])
     measured = "; ".join(
         f"{c.replace('_', '-')} {rest.mean():.2f} -> {fast.mean():.2f} J "
         f"({e.value:+.2f} [{e.ci.low:+.2f}, {e.ci.high:+.2f}])"
         for c, e, fast, rest in found
     )
-    low = min(found, key=lambda f: f[1].ci.low)[1]
+    low = found[weakest][1]
     return Claim(
         "moving.injected_energy",
         f"{EXPERIMENT}, guarantees",
@@ -287,13 +287,13 @@ def _lower_rate(
             "not evaluated: the sweep lacks the values",
             Verdict.INCONCLUSIVE,
         )
-    verdict = all_of(above(e.ci, 0.0) for _, e, _, _ in found)
+    verdict, weakest = all_above([e.ci for _, e, _, _ in found])
     measured = "; ".join(
         f"{name}: {_pct(a.mean())} vs {_pct(b.mean())} ({100 * e.value:+.2f} points "
         f"[{100 * e.ci.low:+.2f}, {100 * e.ci.high:+.2f}])"
         for name, e, a, b in found
     )
-    low = min(found, key=lambda f: f[1].ci.low)[1]
+    low = found[weakest][1]
     return Claim(
         key,
         f"{EXPERIMENT}, analysis",

@@ -27,7 +27,15 @@ from ..reporting.plotting import GREY, pyplot, save_figure
 from ..reporting.report import Report, Section, now, provenance, write_report
 from ..reporting.statistics import Interval, mean_difference, wilson_interval
 from ..reporting.tables import markdown_table
-from ..reporting.verdicts import BEYOND, Claim, ClaimSection, Verdict, above, all_of, below
+from ..reporting.verdicts import (
+    BEYOND,
+    Claim,
+    ClaimSection,
+    Verdict,
+    above,
+    all_above,
+    below,
+)
 from ..scenes import PANDA_MOVING_SCENE, PandaScene, load_scene, with_values
 from ..workers import worker_count, worker_pool
 
@@ -209,7 +217,8 @@ def moving_panda_claims(output: MovingPandaResults) -> ClaimSection:
             a = _trials(r, WHOLE_ARM, "closest_geom_distance")
             b = _trials(r, other, "closest_geom_distance")
             found.append((r.speed, mean_difference(a, b, seed=seed)))
-        low = min(found, key=lambda f: f[1].ci.low)
+        verdict, weakest = all_above([e.ci for _, e in found])
+        low = found[weakest]
         claims.append(Claim(
             f"panda_moving.larger_distance.{other}", experiment, source,
             f"At every speed the whole-arm arm stays further from the forearm than the {name} "
@@ -217,7 +226,7 @@ def moving_panda_claims(output: MovingPandaResults) -> ClaimSection:
             "at every speed, paired bootstrap interval (same trial draws) of the mean "
             "difference of the closest distance of any robot geom above 0",
             "; ".join(f"{v:g} m/s: {1e3 * e.value:+.1f} mm {_mm(e.ci)}" for v, e in found),
-            all_of(above(e.ci, 0.0) for _, e in found), low[1].value, low[1].ci, 0.0,
+            verdict, low[1].value, low[1].ci, 0.0,
         ))  # fmt: skip
     slow, fast = runs[0], runs[-1]
     for condition, name in ((WHOLE_ARM, "whole-arm"), (BASELINE, "velocity-preserving")):

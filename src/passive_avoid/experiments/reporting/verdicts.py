@@ -14,7 +14,7 @@ claims and its own counts, never mixed into the paper's.
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable
+from collections.abc import Iterable, Sequence
 from enum import StrEnum
 from typing import Any, NamedTuple
 
@@ -94,6 +94,17 @@ def all_of(verdicts: Iterable[Verdict]) -> Verdict:
     if all(v is Verdict.HOLDS for v in verdicts):
         return Verdict.HOLDS
     return Verdict.INCONCLUSIVE
+
+
+def all_above(intervals: Sequence[Interval], threshold: float = 0.0) -> tuple[Verdict, int]:
+    """Whether every interval lies above ``threshold`` (:func:`all_of` of :func:`above`), and
+    the index of the weakest one: the lowest bound, an undefined (NaN) one first."""
+    verdict = all_of(above(ci, threshold) for ci in intervals)
+    weakest = min(
+        range(len(intervals)),
+        key=lambda i: -math.inf if math.isnan(intervals[i].low) else intervals[i].low,
+    )
+    return verdict, weakest
 
 
 def any_of(verdicts: Iterable[Verdict]) -> Verdict:
